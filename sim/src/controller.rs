@@ -1,0 +1,40 @@
+//! The controller interface: what a real controller of the manipulator sees and does.
+//!
+//! A controller reads the time and the encoders (θᵢ and φ, as a [`Configuration`]) and writes
+//! the two motor velocities (u₁, u₂). It never sees the plant. The discrete part of a law
+//! (planning, sample-and-hold) happens in [`Controller::sample`], called by the run loop at
+//! each sampling instant; the continuous part is [`Controller::command`], which a plant may
+//! call at any time inside a step (a kinematic plant calls it at every integrator stage, a
+//! sampled plant once per control period).
+
+use crate::chained::DomainError;
+use crate::config::{Command, Configuration};
+use thiserror::Error;
+
+/// Why a controller cannot produce a command.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ControlError {
+    /// The measured configuration left the chained-form chart.
+    #[error(transparent)]
+    Domain(#[from] DomainError),
+    /// The law cannot be planned from this start (e.g. φ(T) = φ(0) makes M singular).
+    #[error("cannot plan: {0}")]
+    Plan(String),
+}
+
+/// A feedback or open-loop law for the manipulator.
+pub trait Controller {
+    /// Short name of the law, for summaries.
+    fn name(&self) -> &'static str;
+
+    /// The discrete part of the law at a sampling instant t [s] with encoder reading `y`.
+    fn sample(&mut self, t: f64, y: &Configuration) -> Result<(), ControlError>;
+
+    /// The command at time t [s] for reading `y`, with the discrete state held.
+    fn command(&self, t: f64, y: &Configuration) -> Result<Command, ControlError>;
+
+    /// End time of the law's plan [s], if it has one (known after the first sample).
+    fn horizon(&self) -> Option<f64> {
+        None
+    }
+}

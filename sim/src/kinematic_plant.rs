@@ -1,0 +1,90 @@
+//! The kinematic plant: the model (8)–(10) integrated by the classical fourth-order Runge–Kutta
+//! method, with the controller's continuous law evaluated at every stage (so an open-loop plan is
+//! followed to O(dt⁴)). Encoders are ideal.
+
+use crate::config::{Command, Configuration, MAX_JOINTS};
+use crate::controller::Controller;
+use crate::kinematics::{velocity, GearConstants};
+use crate::plant::Plant;
+use crate::SimError;
+
+/// The kinematic model as a plant.
+#[derive(Clone, Debug)]
+pub struct KinematicPlant {
+    k: GearConstants,
+    x: Configuration,
+    t: f64,
+}
+
+impl KinematicPlant {
+    /// A plant at configuration `x0` at t = 0.
+    pub fn new(k: GearConstants, x0: Configuration) -> Self {
+        Self { k, x: x0, t: 0.0 }
+    }
+
+    fn rate(&self, x: &Configuration, u: Command, out: &mut [f64; MAX_JOINTS + 1]) {
+        let m = x.joints();
+        let (th, phi) = out.split_at_mut(m);
+        phi[0] = velocity(&self.k, x, u, th);
+    }
+}
+
+fn axpy(x: &Configuration, h: f64, d: &[f64; MAX_JOINTS + 1]) -> Configuration {
+    let mut y = *x;
+    let m = x.joints();
+    for (t, dt) in y.theta_mut().iter_mut().zip(d) {
+        *t += h * dt;
+    }
+    y.phi += h * d[m];
+    y
+}
+
+impl Plant for KinematicPlant {
+    fn name(&self) -> &'static str {
+        "kinematic"
+    }
+
+    fn time(&self) -> f64 {
+        self.t
+    }
+
+    fn encoders(&self) -> Configuration {
+        self.x
+    }
+
+    fn step(&mut self, dt: f64, ctrl: &dyn Controller) -> Result<Command, SimError> {
+        let t = self.t;
+        let x = self.x;
+        let m = x.joints();
+        let cmd = |tt: f64, y: &Configuration| {
+            ctrl.command(tt, y)
+                .map_err(|source| SimError::Control { t: tt, source })
+        };
+        let mut k1 = [0.0; MAX_JOINTS + 1];
+        let mut k2 = k1;
+        let mut k3 = k1;
+        let mut k4 = k1;
+        let u0 = cmd(t, &x)?;
+        self.rate(&x, u0, &mut k1);
+        let x2 = axpy(&x, 0.5 * dt, &k1);
+        self.rate(&x2, cmd(t + 0.5 * dt, &x2)?, &mut k2);
+        let x3 = axpy(&x, 0.5 * dt, &k2);
+        self.rate(&x3, cmd(t + 0.5 * dt, &x3)?, &mut k3);
+        let x4 = axpy(&x, dt, &k3);
+        self.rate(&x4, cmd(t + dt, &x4)?, &mut k4);
+        let mut d = [0.0; MAX_JOINTS + 1];
+        for i in 0..=m {
+            d[i] = (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) / 6.0;
+        }
+        let next = axpy(&x, dt, &d);
+        if !next.is_finite() {
+            return Err(SimError::Unstable {
+                body: "kinematic state".into(),
+                t: t + dt,
+            });
+        }
+        self.x = next;
+        self.t = t + dt;
+        Ok(u0)
+    }
+}

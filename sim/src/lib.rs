@@ -1,0 +1,68 @@
+//! # nhsim-sim: kinematics, chained form, controllers, plants and the run loop
+//!
+//! The nonholonomic manipulator of Nakamura, Chung & Sørdalen (IEEE T-RA 17(1), 2001).
+//!
+//! Conventions: SI units throughout (m, s, rad, N); angles in degrees appear only at the edges
+//! and are named `_deg`. Indices follow the paper: joints θ₁…θ_{n−1}, gear constants k₂…kₙ,
+//! chained coordinates z₁…zₙ (accessors take the paper's 1-based index). The configuration is
+//! ξ = [θ₁, …, θ_{n−1}, φ]; in the chained-form chart x = [φ, θ₁, …, θ_{n−1}] (ERRATA 4).
+//!
+//! | module | paper |
+//! |---|---|
+//! | [`kinematics`] | (8)–(11) |
+//! | [`chained`] | Theorem 1 (25)–(29), Corollary 1 |
+//! | [`polynomial`] | (33)–(34), M and N |
+//! | [`time_scaling`] | (35)–(37) |
+//! | [`sordalen`] | (39)–(44) |
+//! | [`shift`] | (47)–(48) |
+//! | [`pseudolinear`], [`lqr`] | (45)–(46) |
+//! | [`metrics`] | E of (38) |
+
+pub mod chained;
+pub mod config;
+pub mod controller;
+pub mod jet;
+pub mod kinematic_plant;
+pub mod kinematics;
+pub mod lqr;
+pub mod metrics;
+pub mod plant;
+pub mod polynomial;
+pub mod pseudolinear;
+pub mod run;
+pub mod shift;
+pub mod sordalen;
+pub mod time_scaling;
+
+pub use config::{Command, Configuration, MAX_DIM, MAX_JOINTS, MIN_JOINTS};
+pub use controller::{ControlError, Controller};
+pub use plant::Plant;
+
+use thiserror::Error;
+
+/// Why a simulation stopped early.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SimError {
+    /// The controller failed at time t.
+    #[error("at t = {t:.6} s: {source}")]
+    Control {
+        /// Simulated time [s].
+        t: f64,
+        /// What the controller said.
+        source: ControlError,
+    },
+    /// A state became non-finite or grew without bound.
+    #[error("simulation unstable at t = {t:.6} s: {body} is no longer finite")]
+    Unstable {
+        /// The body or state that diverged.
+        body: String,
+        /// Simulated time [s].
+        t: f64,
+    },
+    /// The run's specification is unusable.
+    #[error("{0}")]
+    Spec(String),
+    /// An observer failed (e.g. the trace could not be written).
+    #[error("observer: {0}")]
+    Observer(String),
+}

@@ -1,0 +1,22 @@
+//! The plant interface: what any model of the manipulator (kinematic or dynamic) offers the run
+//! loop. A plant owns its state; the run loop only reads encoders and asks for steps.
+
+use crate::config::{Command, Configuration};
+use crate::controller::Controller;
+use crate::SimError;
+
+/// A model of the manipulator that can be stepped under a controller.
+pub trait Plant {
+    /// Short name ("kinematic", "dynamic").
+    fn name(&self) -> &'static str;
+
+    /// Current simulated time [s].
+    fn time(&self) -> f64;
+
+    /// What the encoders read now: θᵢ and φ [rad].
+    fn encoders(&self) -> Configuration;
+
+    /// Advances the plant by `dt` [s] under `controller`. The plant decides when to ask the
+    /// controller for a command inside the step; it returns the command applied at the start.
+    fn step(&mut self, dt: f64, controller: &dyn Controller) -> Result<Command, SimError>;
+}

@@ -1,0 +1,232 @@
+//! Time-polynomial open-loop steering of the chained form, Section V-A, (33)–(34)
+//! (Tilbury, Murray & Sastry 1995, ref. [47]):
+//!
+//! v₁ = b₀, v₂ = c₀ + c₁t + … + c_{n−2}t^{n−2}, with b₀ = (z₁(T) − z₁(0))/T and
+//! M c + N z̲(0) = z̲(T), M_{ij} = b₀^{i−1}(j−1)! T^{i+j−1}/(i+j−1)!,
+//! N_{ij} = (b₀T)^{i−j}/(i−j)! for i ≥ j (0 above the diagonal).
+//!
+//! The chained-form trajectory is then a polynomial in t known in closed form,
+//! zᵢ(t) = Σ_{j=2}^{i} zⱼ(0)(b₀t)^{i−j}/(i−j)! + b₀^{i−2} Σ_k c_k k! t^{k+i−1}/(k+i−1)!,
+//! so the motor inputs u(t) = g⁻¹(x(t)) v(t) with x(t) = h⁻¹(z(t)) are available at any t
+//! without reading the plant: the law is truly open loop, as in experiment A.
+
+use crate::chained::{ChainedCoords, ChainedForm};
+use crate::config::{Command, Configuration, MAX_DIM};
+use crate::controller::{ControlError, Controller};
+use crate::time_scaling::{TimeScaled, TimeScaling};
+use crate::jet::factorial;
+use nalgebra::{DMatrix, DVector};
+
+/// An open-loop input trajectory u(t) on [0, duration].
+pub trait OpenLoopPlan {
+    /// Length of the plan [s].
+    fn duration(&self) -> f64;
+    /// The inputs at t ∈ [0, duration] [rad/s].
+    fn inputs(&self, t: f64) -> Result<Command, ControlError>;
+}
+
+/// The polynomial steering plan from z(0) to z(T).
+#[derive(Clone, Debug)]
+pub struct PolynomialPlan {
+    form: ChainedForm,
+    z0: ChainedCoords,
+    b0: f64,
+    c: [f64; MAX_DIM],
+    t_final: f64,
+}
+
+impl PolynomialPlan {
+    /// Plans a steering from `start` to `goal` in time `t_final` [s]; `goal.phi` is z₁(T).
+    pub fn new(
+        form: ChainedForm,
+        start: &Configuration,
+        goal: &Configuration,
+        t_final: f64,
+    ) -> Result<Self, ControlError> {
+        if !(t_final.is_finite() && t_final > 0.0) {
+            return Err(ControlError::Plan(format!(
+                "duration T = {t_final} s must be > 0"
+            )));
+        }
+        let z0 = form.to_chained(start)?;
+        let z_t = form.to_chained(goal)?;
+        let n = form.dim();
+        let b0 = (z_t.get(1) - z0.get(1)) / t_final;
+        if b0 == 0.0 {
+            return Err(ControlError::Plan(
+                "φ(T) equals φ(0): b₀ = 0 makes M singular; choose a different target φ".into(),
+            ));
+        }
+        let m = n - 1;
+        let big_m = DMatrix::from_fn(m, m, |r, col| {
+            let (i, j) = (r + 1, col + 1);
+            b0.powi(i as i32 - 1) * factorial(j - 1) * t_final.powi((i + j - 1) as i32)
+                / factorial(i + j - 1)
+        });
+        let rhs = DVector::from_fn(m, |r, _| {
+            let i = r + 1;
+            let mut nz = 0.0;
+            for j in 1..=i {
+                nz += (b0 * t_final).powi((i - j) as i32) / factorial(i - j) * z0.get(j + 1);
+            }
+            z_t.get(i + 1) - nz
+        });
+        let sol = big_m.lu().solve(&rhs).ok_or_else(|| {
+            ControlError::Plan("the matrix M of (34) is singular for this T and b₀".into())
+        })?;
+        let mut c = [0.0; MAX_DIM];
+        for (k, v) in sol.iter().enumerate() {
+            c[k] = *v;
+        }
+        Ok(Self {
+            form,
+            z0,
+            b0,
+            c,
+            t_final,
+        })
+    }
+
+    /// Chained inputs (v₁, v₂) at t, (33)–(34).
+    pub fn chained_inputs(&self, t: f64) -> (f64, f64) {
+        let n = self.form.dim();
+        let v2 = (0..n - 1).rev().fold(0.0, |acc, k| acc * t + self.c[k]);
+        (self.b0, v2)
+    }
+
+    /// The planned chained state z(t).
+    pub fn chained_state(&self, t: f64) -> ChainedCoords {
+        let n = self.form.dim();
+        let mut z = self.z0;
+        z.set(1, self.z0.get(1) + self.b0 * t);
+        for i in 2..=n {
+            let mut zi = 0.0;
+            for j in 2..=i {
+                zi += self.z0.get(j) * (self.b0 * t).powi((i - j) as i32) / factorial(i - j);
+            }
+            let bp = self.b0.powi(i as i32 - 2);
+            for k in 0..n - 1 {
+                let p = k + i - 1;
+                zi += bp * self.c[k] * factorial(k) * t.powi(p as i32) / factorial(p);
+            }
+            z.set(i, zi);
+        }
+        z
+    }
+}
+
+impl OpenLoopPlan for PolynomialPlan {
+    fn duration(&self) -> f64 {
+        self.t_final
+    }
+
+    fn inputs(&self, t: f64) -> Result<Command, ControlError> {
+        let t = t.clamp(0.0, self.t_final);
+        let x = self.form.from_chained(&self.chained_state(t));
+        let pt = self.form.chart(&x)?;
+        let (v1, v2) = self.chained_inputs(t);
+        Ok(pt.manipulator_inputs(v1, v2))
+    }
+}
+
+/// The open-loop steering controller of experiment A: plans a [`PolynomialPlan`] from the
+/// encoder reading at its first sample, optionally re-timed by a [`TimeScaling`], then plays
+/// the inputs back by time alone. After the plan ends it commands zero.
+pub struct PolynomialSteering {
+    form: ChainedForm,
+    goal: Configuration,
+    t_final: f64,
+    scaling: Option<TimeScaling>,
+    plan: Option<(f64, Box<dyn OpenLoopPlan + Send>)>,
+    scale_factor: Option<f64>,
+}
+
+impl PolynomialSteering {
+    /// Steering to `goal` (its φ is φ(T)) in `t_final` [s] before any time scaling.
+    pub fn new(
+        form: ChainedForm,
+        goal: Configuration,
+        t_final: f64,
+        scaling: Option<TimeScaling>,
+    ) -> Result<Self, ControlError> {
+        ChainedForm::check_domain(goal.theta())?;
+        Ok(Self {
+            form,
+            goal,
+            t_final,
+            scaling,
+            plan: None,
+            scale_factor: None,
+        })
+    }
+
+    /// The uniform time-scale factor S_f, once planned with uniform scaling.
+    pub fn scale_factor(&self) -> Option<f64> {
+        self.scale_factor
+    }
+}
+
+impl Controller for PolynomialSteering {
+    fn name(&self) -> &'static str {
+        "polynomial"
+    }
+
+    fn sample(&mut self, t: f64, y: &Configuration) -> Result<(), ControlError> {
+        if self.plan.is_none() {
+            let plan = PolynomialPlan::new(self.form, y, &self.goal, self.t_final)?;
+            let boxed: Box<dyn OpenLoopPlan + Send> = match self.scaling {
+                None => Box::new(plan),
+                Some(s) => {
+                    let scaled = TimeScaled::new(plan, s)?;
+                    self.scale_factor = scaled.factor();
+                    Box::new(scaled)
+                }
+            };
+            self.plan = Some((t, boxed));
+        }
+        Ok(())
+    }
+
+    fn command(&self, t: f64, _y: &Configuration) -> Result<Command, ControlError> {
+        match &self.plan {
+            Some((t0, plan)) if t - t0 <= plan.duration() => plan.inputs(t - t0),
+            _ => Ok(Command::default()),
+        }
+    }
+
+    fn horizon(&self) -> Option<f64> {
+        self.plan.as_ref().map(|(t0, p)| t0 + p.duration())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::GearConstants;
+
+    #[test]
+    fn planned_chained_state_hits_both_ends() {
+        let form = ChainedForm::new(GearConstants::new(&[0.1, 0.1, 1.0]).unwrap());
+        let start = Configuration::new(&[-0.349, -0.349, -0.349], 0.0);
+        let goal = Configuration::new(&[0.349, 0.349, 0.349], 20.0);
+        let plan = PolynomialPlan::new(form, &start, &goal, 10.0).unwrap();
+        let z0 = form.to_chained(&start).unwrap();
+        let zt = form.to_chained(&goal).unwrap();
+        let a = plan.chained_state(0.0);
+        let b = plan.chained_state(10.0);
+        for i in 1..=4 {
+            assert!((a.get(i) - z0.get(i)).abs() < 1e-12);
+            assert!((b.get(i) - zt.get(i)).abs() < 1e-9 * (1.0 + zt.get(i).abs()));
+        }
+    }
+
+    #[test]
+    fn equal_start_and_goal_phi_is_a_planning_error() {
+        let form = ChainedForm::new(GearConstants::new(&[0.1, 1.0]).unwrap());
+        let x = Configuration::new(&[0.1, 0.1], 0.0);
+        assert!(matches!(
+            PolynomialPlan::new(form, &x, &x, 5.0),
+            Err(ControlError::Plan(_))
+        ));
+    }
+}

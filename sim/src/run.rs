@@ -1,0 +1,108 @@
+//! The run loop: sample the controller, report to observers, step the plant — until the scene's
+//! duration or the controller's planned horizon. It knows nothing of files or viewers: those are
+//! [`Observer`]s supplied by the caller.
+
+use crate::config::{Command, Configuration};
+use crate::controller::Controller;
+use crate::plant::Plant;
+use crate::SimError;
+use std::time::Instant;
+
+/// One reported instant of a run.
+#[derive(Clone, Copy, Debug)]
+pub struct Frame<'a> {
+    /// Step index (0 at the start; the final frame has index = number of steps).
+    pub step: usize,
+    /// Simulated time [s].
+    pub t: f64,
+    /// Encoder reading.
+    pub y: &'a Configuration,
+    /// Command at this instant.
+    pub u: Command,
+}
+
+/// Something that watches a run: a trace writer, metrics, a viewer.
+pub trait Observer {
+    /// Called at the start and after every step. An error stops the run.
+    fn observe(&mut self, frame: &Frame) -> Result<(), String>;
+}
+
+/// How long and how finely to run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunSpec {
+    /// Time step [s].
+    pub dt: f64,
+    /// Run length [s]; `None` means the controller's horizon.
+    pub duration: Option<f64>,
+}
+
+/// What a finished run reports besides the observers' records.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunOutcome {
+    /// Steps taken.
+    pub steps: usize,
+    /// Simulated time covered [s].
+    pub duration_s: f64,
+    /// Wall-clock time of the loop [s].
+    pub wall_s: f64,
+}
+
+/// Runs `controller` on `plant` as `spec` says, reporting each frame to every observer.
+pub fn run(
+    plant: &mut dyn Plant,
+    controller: &mut dyn Controller,
+    spec: RunSpec,
+    observers: &mut [&mut dyn Observer],
+) -> Result<RunOutcome, SimError> {
+    let start = Instant::now();
+    let t0 = plant.time();
+    let y0 = plant.encoders();
+    controller
+        .sample(t0, &y0)
+        .map_err(|source| SimError::Control { t: t0, source })?;
+    let duration = match spec.duration.or_else(|| controller.horizon().map(|h| h - t0)) {
+        Some(d) if d > 0.0 && d.is_finite() => d,
+        Some(d) => return Err(SimError::Spec(format!("run length {d} s must be > 0"))),
+        None => {
+            return Err(SimError::Spec(
+                "no duration: the scene gives none and the controller has no horizon".into(),
+            ))
+        }
+    };
+    if !(spec.dt > 0.0 && spec.dt.is_finite()) {
+        return Err(SimError::Spec(format!("time step {} s must be > 0", spec.dt)));
+    }
+    let t_end = t0 + duration;
+    let steps = ((duration / spec.dt) - 1e-9).ceil().max(1.0) as usize;
+    let mut report = |step: usize, t: f64, y: &Configuration, u: Command| {
+        let frame = Frame { step, t, y, u };
+        for o in observers.iter_mut() {
+            o.observe(&frame).map_err(SimError::Observer)?;
+        }
+        Ok::<(), SimError>(())
+    };
+    for step in 0..steps {
+        let t = plant.time();
+        let y = plant.encoders();
+        controller
+            .sample(t, &y)
+            .map_err(|source| SimError::Control { t, source })?;
+        let h = if step + 1 == steps { t_end - t } else { spec.dt };
+        let u = plant.step(h, controller)?;
+        report(step, t, &y, u)?;
+    }
+    let t = plant.time();
+    let y = plant.encoders();
+    controller
+        .sample(t, &y)
+        .map_err(|source| SimError::Control { t, source })?;
+    let u = controller
+        .command(t, &y)
+        .map_err(|source| SimError::Control { t, source })?;
+    report(steps, t, &y, u)?;
+    Ok(RunOutcome {
+        steps,
+        duration_s: t - t0,
+        wall_s: start.elapsed().as_secs_f64(),
+    })
+}
