@@ -58,10 +58,12 @@ impl PolynomialPlan {
             ));
         }
         let m = n - 1;
+        // Equilibrated system: with rows scaled by (b₀T)^{i−1} and cᵢ₋₁ = ĉᵢ/Tⁱ, M becomes the
+        // constant Hilbert-like matrix M̂ᵢⱼ = (j−1)!/(i+j−1)!, far better conditioned than M
+        // (whose entries span T^{2n−3}).
         let big_m = DMatrix::from_fn(m, m, |r, col| {
             let (i, j) = (r + 1, col + 1);
-            b0.powi(i as i32 - 1) * factorial(j - 1) * t_final.powi((i + j - 1) as i32)
-                / factorial(i + j - 1)
+            factorial(j - 1) / factorial(i + j - 1)
         });
         let rhs = DVector::from_fn(m, |r, _| {
             let i = r + 1;
@@ -69,11 +71,20 @@ impl PolynomialPlan {
             for j in 1..=i {
                 nz += (b0 * t_final).powi((i - j) as i32) / factorial(i - j) * z0.get(j + 1);
             }
-            z_t.get(i + 1) - nz
+            (z_t.get(i + 1) - nz) / ((b0 * t_final).powi(i as i32 - 1) * t_final)
         });
-        let sol = big_m.lu().solve(&rhs).ok_or_else(|| {
+        let lu = big_m.clone().lu();
+        let mut sol = lu.solve(&rhs).ok_or_else(|| {
             ControlError::Plan("the matrix M of (34) is singular for this T and b₀".into())
         })?;
+        // one step of iterative refinement
+        let resid = &rhs - &big_m * &sol;
+        if let Some(d) = lu.solve(&resid) {
+            sol += d;
+        }
+        for (k, v) in sol.iter_mut().enumerate() {
+            *v /= t_final.powi(k as i32);
+        }
         let mut c = [0.0; MAX_DIM];
         for (k, v) in sol.iter().enumerate() {
             c[k] = *v;
