@@ -1,1 +1,15 @@
+//! # nhsim-scenes: scene files
+//!
+//! The TOML scene format ([`schema`]), its validation into a runnable [`Scene`] with errors that
+//! name file, line, column, field and allowed range ([`SceneError`]), and the shipped scenes
+//! ([`builtin`]).
 
+pub mod builtin;
+pub mod error;
+pub mod locate;
+pub mod scene;
+pub mod schema;
+
+pub use builtin::{load, BUILTIN};
+pub use error::SceneError;
+pub use scene::{Check, Expectation, Scene};

@@ -132,7 +132,7 @@ impl ChainedForm {
     /// Ok when every |θᵢ| < 90°, else the first joint outside.
     pub fn check_domain(theta: &[f64]) -> Result<(), DomainError> {
         for (j, &t) in theta.iter().enumerate() {
-            if !(t.abs() < FRAC_PI_2) {
+            if t.is_nan() || t.abs() >= FRAC_PI_2 {
                 return Err(DomainError {
                     joint: j + 1,
                     theta_deg: t.to_degrees(),

@@ -2,6 +2,7 @@
 
 use crate::config::Configuration;
 use crate::run::{Frame, Observer};
+use serde::Serialize;
 
 /// The error index E = Σᵢ |θᵢ,f − θᵢ,d| of (38), in degrees.
 pub fn error_index_deg(final_theta: &[f64], target_theta: &[f64]) -> f64 {
@@ -39,4 +40,59 @@ impl Observer for RunMetrics {
         self.last = Some(*f.y);
         Ok(())
     }
+}
+
+/// The summary of one run: what `summary.json` holds and what `[expect]` entries check.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct RunSummary {
+    /// Scene name (shipped name or file path).
+    pub scene: String,
+    /// Plant that ran ("kinematic" or "dynamic").
+    pub plant: String,
+    /// Controller that ran.
+    pub controller: String,
+    /// Number of joints n − 1.
+    pub joints: usize,
+    /// Simulated time [s] (for a time-scaled plan: the scaled duration).
+    pub duration_s: f64,
+    /// Integration steps.
+    pub steps: usize,
+    /// Time step [s].
+    pub dt_s: f64,
+    /// θ at the end [deg].
+    pub final_theta_deg: Vec<f64>,
+    /// Target θ_d [deg].
+    pub target_theta_deg: Vec<f64>,
+    /// φ at the end [rad].
+    pub final_phi_rad: f64,
+    /// Target φ [rad].
+    pub target_phi_rad: f64,
+    /// E of (38) [deg].
+    pub error_index_deg: f64,
+    /// max |u₁| [rad/s].
+    pub max_abs_u1: f64,
+    /// max |u₂| [rad/s].
+    pub max_abs_u2: f64,
+    /// max |θᵢ| over the run [deg].
+    pub max_abs_theta_deg: Vec<f64>,
+    /// The uniform time-scale factor S_f, when the plan was uniformly time-scaled.
+    pub time_scale_factor: Option<f64>,
+    /// Wall-clock time of the run loop [s].
+    pub wall_s: f64,
+}
+
+impl RunSummary {
+    /// Names an `[expect]` entry may check (array metrics take an index: `final_theta_deg[0]`).
+    pub const METRICS: &'static [&'static str] = &[
+        "duration_s",
+        "steps",
+        "final_theta_deg",
+        "target_theta_deg",
+        "final_phi_rad",
+        "error_index_deg",
+        "max_abs_u1",
+        "max_abs_u2",
+        "max_abs_theta_deg",
+        "time_scale_factor",
+    ];
 }

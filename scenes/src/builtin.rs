@@ -1,0 +1,94 @@
+//! Scenes shipped inside the binary (the `.toml` files under `scenes/builtin/`).
+
+use crate::error::SceneError;
+use crate::scene::{Scene, MAX_SCENE_BYTES};
+
+/// (name, source) of every shipped scene.
+pub const BUILTIN: &[(&str, &str)] = &[
+    ("paper/sim1", include_str!("../builtin/paper/sim1.toml")),
+    ("paper/expA", include_str!("../builtin/paper/expA.toml")),
+    ("paper/sim3", include_str!("../builtin/paper/sim3.toml")),
+    ("paper/sim4", include_str!("../builtin/paper/sim4.toml")),
+];
+
+/// The path a shipped scene has in the repository (what error messages name).
+pub fn builtin_path(name: &str) -> String {
+    format!("scenes/builtin/{name}.toml")
+}
+
+/// Loads `arg`: a shipped scene's name (`paper/sim4`) or a path to a scene file.
+pub fn load(arg: &str) -> Result<Scene, SceneError> {
+    if let Some((name, src)) = BUILTIN.iter().find(|(n, _)| *n == arg) {
+        return Scene::parse(name, &builtin_path(name), src);
+    }
+    let whole = |message: String| SceneError {
+        file: arg.to_string(),
+        line: 0,
+        column: 0,
+        field: String::new(),
+        message,
+    };
+    let meta = std::fs::metadata(arg).map_err(|e| {
+        whole(format!(
+            "not a shipped scene and not a readable file ({e}); shipped scenes: {}",
+            BUILTIN.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+        ))
+    })?;
+    if meta.len() > MAX_SCENE_BYTES as u64 {
+        return Err(whole(format!(
+            "{} bytes is larger than the {MAX_SCENE_BYTES} bytes a scene file may have",
+            meta.len()
+        )));
+    }
+    let bytes = std::fs::read(arg).map_err(|e| whole(format!("cannot read: {e}")))?;
+    let src = String::from_utf8(bytes).map_err(|e| {
+        whole(format!(
+            "not UTF-8 text (invalid byte at offset {}): a scene is a TOML file",
+            e.utf8_error().valid_up_to()
+        ))
+    })?;
+    Scene::parse(arg, arg, &src)
+}
+
+/// One-line description of a shipped scene.
+pub fn describe(name: &str) -> Option<String> {
+    let (n, src) = BUILTIN.iter().find(|(n, _)| *n == name)?;
+    Scene::parse(n, &builtin_path(n), src)
+        .ok()
+        .map(|s| s.description)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_shipped_scene_is_valid() {
+        for (name, _) in BUILTIN {
+            let s = load(name).unwrap_or_else(|e| panic!("{e}"));
+            assert!(!s.description.is_empty());
+            s.build_controller().unwrap();
+        }
+    }
+
+    #[test]
+    fn every_toml_under_builtin_is_registered() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("builtin");
+        let mut found = vec![];
+        let mut stack = vec![dir.clone()];
+        while let Some(d) = stack.pop() {
+            for e in std::fs::read_dir(d).unwrap() {
+                let p = e.unwrap().path();
+                if p.is_dir() {
+                    stack.push(p);
+                } else if p.extension().is_some_and(|x| x == "toml") {
+                    let rel = p.strip_prefix(&dir).unwrap().with_extension("");
+                    found.push(rel.to_string_lossy().replace('\\', "/"));
+                }
+            }
+        }
+        for f in found {
+            assert!(BUILTIN.iter().any(|(n, _)| *n == f), "{f}.toml is not in BUILTIN");
+        }
+    }
+}

@@ -1,0 +1,206 @@
+//! The scene file format (TOML), as serde types. Every table rejects unknown keys. Units are in
+//! the key names: `_m`, `_s`, `_rad`, `_radps`, `_deg` (degrees only for user-facing angles).
+
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// A whole scene file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// One line saying what the scene is.
+    pub description: String,
+    /// The manipulator and its initial state.
+    pub manipulator: ManipulatorSpec,
+    /// Where to steer it.
+    pub target: TargetSpec,
+    /// Time step, run length, plant.
+    #[serde(default)]
+    pub simulation: SimulationSpec,
+    /// The control law: exactly one of the sub-tables.
+    pub controller: ControllerSpec,
+    /// Metrics to check with `nhsim check`.
+    #[serde(default)]
+    pub expect: BTreeMap<String, ExpectSpec>,
+}
+
+/// `[manipulator]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ManipulatorSpec {
+    /// Gear constants k₂…kₙ, one per joint (give this or `gear_train`).
+    pub k: Option<Vec<f64>>,
+    /// Wheel radii and transmission ratios, from which (11) computes k.
+    pub gear_train: Option<GearTrainSpec>,
+    /// Initial joint angles θ(0) [deg], one per joint.
+    pub theta0_deg: Vec<f64>,
+    /// Initial φ [rad].
+    #[serde(default)]
+    pub phi0_rad: f64,
+}
+
+/// `[manipulator.gear_train]`: the quantities of (11).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GearTrainSpec {
+    /// r_{I,j}, j = 1…n−1 [m].
+    pub r_in_m: Vec<f64>,
+    /// r_{O,j}, j = 1…n−1 [m].
+    pub r_out_m: Vec<f64>,
+    /// η_{1,j}, j = 2…n−1.
+    pub eta1: Vec<f64>,
+    /// η_{2,i}, i = 2…n−1.
+    pub eta2: Vec<f64>,
+}
+
+/// `[target]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TargetSpec {
+    /// Desired joint angles θ_d [deg].
+    pub theta_deg: Vec<f64>,
+    /// Desired (polynomial: final) φ [rad].
+    #[serde(default)]
+    pub phi_rad: f64,
+}
+
+/// Which plant runs the scene.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum PlantKind {
+    /// The kinematic model (8)–(10).
+    #[default]
+    Kinematic,
+    /// The rigid-body plant with Hertz contacts (not yet available).
+    Dynamic,
+}
+
+impl PlantKind {
+    /// The name used in summaries and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlantKind::Kinematic => "kinematic",
+            PlantKind::Dynamic => "dynamic",
+        }
+    }
+}
+
+/// `[simulation]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSpec {
+    /// Time step [s] (default 1e-3).
+    #[serde(default = "default_dt")]
+    pub dt_s: f64,
+    /// Run length [s]; absent: the controller's horizon (the planned, possibly time-scaled, T).
+    pub duration_s: Option<f64>,
+    /// Plant (default kinematic).
+    #[serde(default)]
+    pub plant: PlantKind,
+}
+
+fn default_dt() -> f64 {
+    1e-3
+}
+
+impl Default for SimulationSpec {
+    fn default() -> Self {
+        Self {
+            dt_s: default_dt(),
+            duration_s: None,
+            plant: PlantKind::default(),
+        }
+    }
+}
+
+/// `[controller.<law>]`: exactly one law.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ControllerSpec {
+    /// Time-polynomial open loop (33)–(34).
+    Polynomial(PolynomialSpec),
+    /// Sørdalen's feedback (39)–(44).
+    Sordalen(SordalenSpec),
+    /// Pseudolinearization (45)–(48).
+    Pseudolinear(PseudolinearSpec),
+}
+
+/// `[controller.polynomial]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolynomialSpec {
+    /// Steering time T before time scaling [s].
+    pub duration_s: f64,
+    /// Optional time scaling to a limit on |u₁|.
+    pub time_scaling: Option<TimeScalingSpec>,
+}
+
+/// Reading of the time scaling (35)–(37).
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ScalingMode {
+    /// One constant factor for the whole run.
+    Uniform,
+    /// Slow down only where |u₁| would exceed the limit.
+    Saturating,
+}
+
+/// `time_scaling = { mode, u1_max_radps }`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeScalingSpec {
+    /// Which reading.
+    pub mode: ScalingMode,
+    /// Limit on |u₁| [rad/s].
+    pub u1_max_radps: f64,
+}
+
+/// `[controller.sordalen]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SordalenSpec {
+    /// Period T [s].
+    pub period_s: f64,
+    /// λ₂…λₙ.
+    pub lambda: Vec<f64>,
+    /// κ of (42).
+    pub kappa: f64,
+    /// Saturation K of (41) [rad/s].
+    pub gamma_max: f64,
+}
+
+/// `[controller.pseudolinear]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PseudolinearSpec {
+    /// v₁ = a₀ [rad/s].
+    pub a0_radps: f64,
+    /// Feedback gains g₁…g_{n−1} (give this or `lqr`).
+    pub gains: Option<Vec<f64>>,
+    /// LQR design of the gains.
+    pub lqr: Option<LqrSpec>,
+}
+
+/// `lqr = { q_diag, r }`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LqrSpec {
+    /// Diagonal of Q (n − 1 values ≥ 0).
+    pub q_diag: Vec<f64>,
+    /// R > 0.
+    pub r: f64,
+}
+
+/// One `[expect]` entry: `{ value, tol }`, `{ max }` or `{ min }`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExpectSpec {
+    /// Expected value (with `tol`).
+    pub value: Option<f64>,
+    /// Allowed |metric − value|.
+    pub tol: Option<f64>,
+    /// Upper bound.
+    pub max: Option<f64>,
+    /// Lower bound.
+    pub min: Option<f64>,
+}
