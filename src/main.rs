@@ -1,1 +1,18 @@
-fn main() {}
+//! `nhsim`: simulate the nonholonomic manipulator. Parse, call, print — the work is in the
+//! library crates and in `nhsim::cmd`.
+
+use clap::Parser;
+use nhsim::cli::{Cli, Command};
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(a) => nhsim::cmd::run::main(a),
+        Command::Check(a) => nhsim::cmd::check::main(a),
+        Command::Scenes => nhsim::cmd::scenes::main(),
+    };
+    if let Err(f) = result {
+        eprintln!("error: {f}");
+        std::process::exit(f.exit_code());
+    }
+}

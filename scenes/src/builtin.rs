@@ -7,7 +7,12 @@ use crate::scene::{Scene, MAX_SCENE_BYTES};
 pub const BUILTIN: &[(&str, &str)] = &[
     ("paper/sim1", include_str!("../builtin/paper/sim1.toml")),
     ("paper/expA", include_str!("../builtin/paper/expA.toml")),
+    (
+        "paper/expA-saturating",
+        include_str!("../builtin/paper/expA-saturating.toml"),
+    ),
     ("paper/sim3", include_str!("../builtin/paper/sim3.toml")),
+    ("paper/sim3-k4", include_str!("../builtin/paper/sim3-k4.toml")),
     ("paper/sim4", include_str!("../builtin/paper/sim4.toml")),
 ];
 

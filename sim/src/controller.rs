@@ -37,4 +37,9 @@ pub trait Controller {
     fn horizon(&self) -> Option<f64> {
         None
     }
+
+    /// The constant time-scale factor S_f of (35), for a uniformly time-scaled plan.
+    fn time_scale_factor(&self) -> Option<f64> {
+        None
+    }
 }

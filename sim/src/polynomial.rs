@@ -171,10 +171,6 @@ impl PolynomialSteering {
         })
     }
 
-    /// The uniform time-scale factor S_f, once planned with uniform scaling.
-    pub fn scale_factor(&self) -> Option<f64> {
-        self.scale_factor
-    }
 }
 
 impl Controller for PolynomialSteering {
@@ -207,6 +203,10 @@ impl Controller for PolynomialSteering {
 
     fn horizon(&self) -> Option<f64> {
         self.plan.as_ref().map(|(t0, p)| t0 + p.duration())
+    }
+
+    fn time_scale_factor(&self) -> Option<f64> {
+        self.scale_factor
     }
 }
 

@@ -100,7 +100,7 @@ impl Controller for Pseudolinear {
         let pt = self.form.chart(y)?;
         let zb = shift_to_target(&pt.z, &self.target);
         let v1 = match self.t_final {
-            Some(tf) if t < tf => self.a0,
+            Some(tf) if t <= tf => self.a0,
             _ => 0.0,
         };
         let v2 = -self

@@ -1,0 +1,73 @@
+//! `nhsim check [SCENE…]`: run scenes and judge their `[expect]` entries.
+
+use super::{load_scene, simulate};
+use crate::cli::CheckArgs;
+use crate::Failure;
+use nhsim_scenes::{Check, BUILTIN};
+use nhsim_sim::metrics::RunSummary;
+
+/// Looks up `metric` (`error_index_deg`, `final_theta_deg[1]`) in a summary.
+pub fn metric(summary: &RunSummary, metric: &str) -> Option<f64> {
+    let v = serde_json::to_value(summary).ok()?;
+    let (key, index) = match metric.split_once('[') {
+        Some((k, rest)) => (k, rest.trim_end_matches(']').parse::<usize>().ok()),
+        None => (metric, None),
+    };
+    let field = v.get(key)?;
+    match index {
+        Some(i) => field.get(i)?.as_f64(),
+        None => field.as_f64(),
+    }
+}
+
+fn describe(c: &Check) -> String {
+    match c {
+        Check::Near { value, tol } => format!("{value} ± {tol}"),
+        Check::AtMost(b) => format!("≤ {b}"),
+        Check::AtLeast(b) => format!("≥ {b}"),
+    }
+}
+
+/// Runs the checks, printing one line per metric.
+pub fn main(a: CheckArgs) -> Result<(), Failure> {
+    let names: Vec<String> = if a.scenes.is_empty() {
+        BUILTIN.iter().map(|(n, _)| n.to_string()).collect()
+    } else {
+        a.scenes.clone()
+    };
+    let mut failed = 0;
+    let mut checked = 0;
+    for name in &names {
+        let scene = load_scene(name)?;
+        if scene.expect.is_empty() {
+            if !a.scenes.is_empty() {
+                println!("{name}: no [expect] entries");
+            }
+            continue;
+        }
+        let summary = simulate(&scene, scene.plant, &mut [])?;
+        for e in &scene.expect {
+            checked += 1;
+            let (value, ok) = match metric(&summary, &e.metric) {
+                Some(v) => (format!("{v:.6e}"), e.check.passes(v)),
+                None => ("missing".to_string(), false),
+            };
+            if !ok {
+                failed += 1;
+            }
+            println!(
+                "{:<22} {:<22} {:>14}  expected {:<18} {}",
+                name,
+                e.metric,
+                value,
+                describe(&e.check),
+                if ok { "PASS" } else { "FAIL" }
+            );
+        }
+    }
+    println!("{} passed, {} failed", checked - failed, failed);
+    if failed > 0 {
+        return Err(Failure::Check(format!("{failed} of {checked} checks failed")));
+    }
+    Ok(())
+}

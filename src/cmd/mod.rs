@@ -1,0 +1,73 @@
+//! The subcommands, and the one way every command runs a scene ([`simulate`]).
+
+pub mod check;
+pub mod run;
+pub mod scenes;
+
+use crate::Failure;
+use anyhow::anyhow;
+use nhsim_scenes::schema::PlantKind;
+use nhsim_scenes::Scene;
+use nhsim_sim::kinematic_plant::KinematicPlant;
+use nhsim_sim::metrics::{error_index_deg, RunMetrics, RunSummary};
+use nhsim_sim::run::{run, Observer, RunSpec};
+use nhsim_sim::SimError;
+
+/// Runs `scene` on `plant`, reporting to `observers`, and summarises it.
+pub fn simulate(
+    scene: &Scene,
+    plant: PlantKind,
+    observers: &mut [&mut dyn Observer],
+) -> Result<RunSummary, Failure> {
+    if plant == PlantKind::Dynamic {
+        return Err(Failure::Input(anyhow!(
+            "the dynamic plant is not yet available in this version of nhsim; run `--plant kinematic`"
+        )));
+    }
+    let mut ctrl = scene
+        .build_controller()
+        .map_err(|e| Failure::Input(anyhow!("{}: controller: {e}", scene.file)))?;
+    let mut model = KinematicPlant::new(scene.gears, scene.initial);
+    let mut metrics = RunMetrics::default();
+    let spec = RunSpec {
+        dt: scene.dt_s,
+        duration: scene.duration_s,
+    };
+    let outcome = {
+        let mut all: Vec<&mut dyn Observer> = Vec::with_capacity(observers.len() + 1);
+        all.push(&mut metrics);
+        for o in observers.iter_mut() {
+            all.push(&mut **o);
+        }
+        run(&mut model, ctrl.as_mut(), spec, &mut all)
+    }
+    .map_err(|e: SimError| Failure::Sim(anyhow!("{}: {e}", scene.name)))?;
+    let last = metrics
+        .last
+        .ok_or_else(|| Failure::Sim(anyhow!("{}: the run reported no frame", scene.name)))?;
+    let deg = |v: &[f64]| v.iter().map(|x| x.to_degrees()).collect::<Vec<_>>();
+    Ok(RunSummary {
+        scene: scene.name.clone(),
+        plant: plant.name().into(),
+        controller: ctrl.name().into(),
+        joints: scene.gears.joints(),
+        duration_s: outcome.duration_s,
+        steps: outcome.steps,
+        dt_s: scene.dt_s,
+        final_theta_deg: deg(last.theta()),
+        target_theta_deg: deg(scene.target.theta()),
+        final_phi_rad: last.phi,
+        target_phi_rad: scene.target.phi,
+        error_index_deg: error_index_deg(last.theta(), scene.target.theta()),
+        max_abs_u1: metrics.max_abs_u1,
+        max_abs_u2: metrics.max_abs_u2,
+        max_abs_theta_deg: deg(&metrics.max_abs_theta),
+        time_scale_factor: ctrl.time_scale_factor(),
+        wall_s: outcome.wall_s,
+    })
+}
+
+/// Loads a scene argument, classifying a failure as bad input.
+pub fn load_scene(arg: &str) -> Result<Scene, Failure> {
+    nhsim_scenes::load(arg).map_err(|e| Failure::Input(e.into()))
+}

@@ -1,0 +1,87 @@
+//! `nhsim run SCENE`.
+
+use super::{load_scene, simulate};
+use crate::cli::{PlantArg, RunArgs};
+use crate::output::{write_atomic, TraceWriter};
+use crate::plot::PlotRecorder;
+use crate::Failure;
+use anyhow::{anyhow, Context};
+use nhsim_scenes::schema::PlantKind;
+use nhsim_sim::metrics::RunSummary;
+use nhsim_sim::run::Observer;
+use std::path::PathBuf;
+
+/// Runs the scene, writes DIR/trace.csv and DIR/summary.json, prints the summary.
+pub fn main(a: RunArgs) -> Result<(), Failure> {
+    let scene = load_scene(&a.scene)?;
+    let plant = match a.plant {
+        Some(PlantArg::Kinematic) => PlantKind::Kinematic,
+        Some(PlantArg::Dynamic) => PlantKind::Dynamic,
+        None => scene.plant,
+    };
+    let out = a.out.clone().unwrap_or_else(|| {
+        let stem = scene.name.trim_end_matches(".toml").replace(['\\', ':'], "_");
+        PathBuf::from("out").join(stem.trim_start_matches(['/', '.']))
+    });
+    let io = |e: anyhow::Error| Failure::Input(e);
+    std::fs::create_dir_all(&out)
+        .with_context(|| format!("cannot create output directory {}", out.display()))
+        .map_err(io)?;
+    let trace_path = out.join("trace.csv");
+    let mut trace = TraceWriter::create(&trace_path).map_err(io)?;
+    let mut plot = PlotRecorder::default();
+    let result = {
+        let mut obs: Vec<&mut dyn Observer> = vec![&mut trace];
+        if a.plot.is_some() {
+            obs.push(&mut plot);
+        }
+        simulate(&scene, plant, &mut obs)
+    };
+    // The trace up to the failure is kept either way.
+    let flushed = trace.finish();
+    let summary = result?;
+    flushed.map_err(Failure::Sim)?;
+    let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
+    write_atomic(&out.join("summary.json"), json.as_bytes()).map_err(Failure::Sim)?;
+    if let Some(p) = &a.plot {
+        let title = format!("{} — {} on the {} plant", scene.name, summary.controller, summary.plant);
+        plot.draw(p, &title)
+            .map_err(|e| Failure::Sim(anyhow!("{e:#}")))?;
+    }
+    if a.json {
+        println!("{json}");
+    } else {
+        print_human(&summary);
+        println!("wrote     {}, {}", trace_path.display(), out.join("summary.json").display());
+        if let Some(p) = &a.plot {
+            println!("plot      {}", p.display());
+        }
+    }
+    Ok(())
+}
+
+fn list(v: &[f64]) -> String {
+    let s: Vec<String> = v.iter().map(|x| format!("{x:.4}")).collect();
+    format!("[{}]", s.join(", "))
+}
+
+/// The short human summary.
+pub fn print_human(s: &RunSummary) {
+    println!("scene     {} ({} law, {} plant, {} joints)", s.scene, s.controller, s.plant, s.joints);
+    println!(
+        "ran       {:.4} s simulated in {} steps of {} s ({:.3} s wall)",
+        s.duration_s, s.steps, s.dt_s, s.wall_s
+    );
+    if let Some(f) = s.time_scale_factor {
+        println!("scaling   uniform time scale S_f = {f:.4}");
+    }
+    println!("final θ   {} deg   (target {})", list(&s.final_theta_deg), list(&s.target_theta_deg));
+    println!("final φ   {:.6} rad (target {:.6})", s.final_phi_rad, s.target_phi_rad);
+    println!("E         {:.6e} deg  (Σ|θf − θd|, eq. 38)", s.error_index_deg);
+    println!(
+        "inputs    max |u1| = {:.4} rad/s, max |u2| = {:.4} rad/s; max |θ| = {} deg",
+        s.max_abs_u1,
+        s.max_abs_u2,
+        list(&s.max_abs_theta_deg)
+    );
+}

@@ -1,0 +1,72 @@
+//! Files a run writes: the streaming trace (CSV) and the summary (JSON, written atomically).
+
+use anyhow::{Context, Result};
+use nhsim_sim::run::{Frame, Observer};
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// Streams `t,theta1,…,theta{n−1},phi,u1,u2` rows (s, rad, rad/s) to a CSV file as the run goes.
+pub struct TraceWriter {
+    out: BufWriter<File>,
+    header_done: bool,
+    path: PathBuf,
+}
+
+impl TraceWriter {
+    /// Creates (truncates) `path`.
+    pub fn create(path: &Path) -> Result<Self> {
+        let f = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+        Ok(Self {
+            out: BufWriter::with_capacity(1 << 16, f),
+            header_done: false,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// Flushes buffered rows.
+    pub fn finish(mut self) -> Result<()> {
+        self.out
+            .flush()
+            .with_context(|| format!("cannot write {}", self.path.display()))
+    }
+}
+
+impl Observer for TraceWriter {
+    fn observe(&mut self, f: &Frame) -> Result<(), String> {
+        let w = &mut self.out;
+        let res = (|| -> std::io::Result<()> {
+            if !self.header_done {
+                write!(w, "t")?;
+                for i in 1..=f.y.joints() {
+                    write!(w, ",theta{i}")?;
+                }
+                writeln!(w, ",phi,u1,u2")?;
+                self.header_done = true;
+            }
+            write!(w, "{}", f.t)?;
+            for th in f.y.theta() {
+                write!(w, ",{th}")?;
+            }
+            writeln!(w, ",{},{},{}", f.y.phi, f.u.u1, f.u.u2)
+        })();
+        res.map_err(|e| format!("writing {}: {e}", self.path.display()))
+    }
+}
+
+/// Writes `contents` to `path` atomically: a temporary file in the same directory, then rename,
+/// so a reader never sees a half-written file.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let tmp = dir.join(format!(
+        ".{}.tmp{}",
+        path.file_name().and_then(|n| n.to_str()).unwrap_or("out"),
+        std::process::id()
+    ));
+    {
+        let mut f = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        f.write_all(contents)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+}
