@@ -6,7 +6,11 @@ use std::path::PathBuf;
 /// Simulator of the nonholonomic manipulator (Nakamura, Chung & Sørdalen, IEEE T-RA 2001): an
 /// n-joint arm driven by two motors through ball-and-wheel "nonholonomic gears".
 #[derive(Debug, Parser)]
-#[command(name = "nhsim", version, after_help = "Examples:\n  nhsim scenes\n  nhsim run paper/sim4 --plot sim4.png\n  nhsim run my_scene.toml --out out/mine --json\n  nhsim check")]
+#[command(
+    name = "nhsim",
+    version,
+    after_help = "Examples:\n  nhsim scenes\n  nhsim run paper/sim4 --plot sim4.png\n  nhsim run my_scene.toml --out out/mine --json\n  nhsim check"
+)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
@@ -17,7 +21,9 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Run one scene and write DIR/trace.csv and DIR/summary.json.
-    #[command(after_help = "Examples:\n  nhsim run paper/sim1\n  nhsim run paper/expA --plot expA.png\n  nhsim run scenes/builtin/paper/sim3.toml --out /tmp/sim3 --json")]
+    #[command(
+        after_help = "Examples:\n  nhsim run paper/sim1\n  nhsim run paper/expA --plot expA.png\n  nhsim run scenes/builtin/paper/sim3.toml --out /tmp/sim3 --json"
+    )]
     Run(RunArgs),
     /// Run scenes that carry [expect] entries and compare; exit 1 on any FAIL.
     #[command(after_help = "Examples:\n  nhsim check\n  nhsim check paper/sim1 paper/expA")]

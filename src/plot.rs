@@ -39,7 +39,7 @@ impl Observer for PlotRecorder {
             self.theta_deg = vec![vec![]; f.y.joints()];
         }
         self.seen += 1;
-        if (self.seen - 1) % self.stride != 0 {
+        if !(self.seen - 1).is_multiple_of(self.stride) {
             return Ok(());
         }
         self.t.push(f.t);
@@ -63,7 +63,9 @@ impl Observer for PlotRecorder {
 }
 
 fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let (lo, hi) = vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
     if !lo.is_finite() {
         return (-1.0, 1.0);
     }
@@ -91,9 +93,7 @@ pub fn draw_panels(
     let e = |e: &dyn std::fmt::Display| anyhow!("plotting {}: {e}", path.display());
     let root = BitMapBackend::new(path, (1000, 380 * panels.len() as u32 + 40)).into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(&x))?;
-    let root = root
-        .titled(title, ("sans-serif", 22))
-        .map_err(|x| e(&x))?;
+    let root = root.titled(title, ("sans-serif", 22)).map_err(|x| e(&x))?;
     let areas = root.split_evenly((panels.len(), 1));
     let (x0, x1) = range(x.iter().cloned());
     for (area, (ylabel, series)) in areas.iter().zip(panels) {

@@ -12,7 +12,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../builtin/paper/expA-saturating.toml"),
     ),
     ("paper/sim3", include_str!("../builtin/paper/sim3.toml")),
-    ("paper/sim3-k4", include_str!("../builtin/paper/sim3-k4.toml")),
+    (
+        "paper/sim3-k4",
+        include_str!("../builtin/paper/sim3-k4.toml"),
+    ),
     ("paper/sim4", include_str!("../builtin/paper/sim4.toml")),
 ];
 
@@ -36,7 +39,11 @@ pub fn load(arg: &str) -> Result<Scene, SceneError> {
     let meta = std::fs::metadata(arg).map_err(|e| {
         whole(format!(
             "not a shipped scene and not a readable file ({e}); shipped scenes: {}",
-            BUILTIN.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+            BUILTIN
+                .iter()
+                .map(|(n, _)| *n)
+                .collect::<Vec<_>>()
+                .join(", ")
         ))
     })?;
     if meta.len() > MAX_SCENE_BYTES as u64 {
@@ -93,7 +100,10 @@ mod tests {
             }
         }
         for f in found {
-            assert!(BUILTIN.iter().any(|(n, _)| *n == f), "{f}.toml is not in BUILTIN");
+            assert!(
+                BUILTIN.iter().any(|(n, _)| *n == f),
+                "{f}.toml is not in BUILTIN"
+            );
         }
     }
 }

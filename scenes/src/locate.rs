@@ -118,7 +118,14 @@ mod tests {
         let s = m.span_of("b.c[2]").unwrap();
         assert_eq!(line_col(src, s.start), (4, 3));
         let s = m.span_of("b.missing").unwrap();
-        assert_eq!(line_col(src, s.start).0, 2, "falls back to the table it belongs in");
-        assert_eq!(m.path_at(&(src.find("2.0").unwrap()..src.find("2.0").unwrap() + 3)), "b.c");
+        assert_eq!(
+            line_col(src, s.start).0,
+            2,
+            "falls back to the table it belongs in"
+        );
+        assert_eq!(
+            m.path_at(&(src.find("2.0").unwrap()..src.find("2.0").unwrap() + 3)),
+            "b.c"
+        );
     }
 }

@@ -104,21 +104,34 @@ impl<'a> Validator<'a> {
 
     /// v finite and in (lo, hi) / [lo, hi] as `closed` says.
     fn range(&self, field: &str, v: f64, lo: f64, hi: f64, closed: bool) -> Result<(), SceneError> {
-        let ok = v.is_finite() && if closed { v >= lo && v <= hi } else { v > lo && v < hi };
+        let ok = v.is_finite()
+            && if closed {
+                v >= lo && v <= hi
+            } else {
+                v > lo && v < hi
+            };
         if ok {
             return Ok(());
         }
         let (l, r) = if closed { ('[', ']') } else { ('(', ')') };
         let fmt = |x: f64| {
             if x.is_infinite() {
-                if x > 0.0 { "∞".to_string() } else { "−∞".to_string() }
+                if x > 0.0 {
+                    "∞".to_string()
+                } else {
+                    "−∞".to_string()
+                }
             } else {
                 format!("{x}")
             }
         };
         Err(self.err(
             field,
-            format!("{v} is outside the allowed range {l}{}, {}{r}", fmt(lo), fmt(hi)),
+            format!(
+                "{v} is outside the allowed range {l}{}, {}{r}",
+                fmt(lo),
+                fmt(hi)
+            ),
         ))
     }
 
@@ -210,7 +223,11 @@ impl Scene {
                 if !(MIN_JOINTS..=MAX_JOINTS).contains(&k.len()) {
                     return Err(v.err(
                         "manipulator.k",
-                        format!("{} values means {} joints; allowed {joints_allowed}", k.len(), k.len()),
+                        format!(
+                            "{} values means {} joints; allowed {joints_allowed}",
+                            k.len(),
+                            k.len()
+                        ),
                     ));
                 }
                 for (i, &x) in k.iter().enumerate() {
@@ -314,11 +331,12 @@ impl Scene {
                 }
                 match (&p.gains, &p.lqr) {
                     (Some(_), Some(_)) => {
-                        return Err(v.err(&format!("{f}.lqr"), "give either `gains` or `lqr`, not both"))
+                        return Err(v.err(
+                            &format!("{f}.lqr"),
+                            "give either `gains` or `lqr`, not both",
+                        ))
                     }
-                    (None, None) => {
-                        return Err(v.err(f, "needs `gains` or `lqr = { q_diag, r }`"))
-                    }
+                    (None, None) => return Err(v.err(f, "needs `gains` or `lqr = { q_diag, r }`")),
                     (Some(g), None) => {
                         v.list(&format!("{f}.gains"), g, n - 1, "g₁…g_{n−1}")?;
                         for (i, &x) in g.iter().enumerate() {
@@ -326,7 +344,12 @@ impl Scene {
                         }
                     }
                     (None, Some(l)) => {
-                        v.list(&format!("{f}.lqr.q_diag"), &l.q_diag, n - 1, "diagonal of Q")?;
+                        v.list(
+                            &format!("{f}.lqr.q_diag"),
+                            &l.q_diag,
+                            n - 1,
+                            "diagonal of Q",
+                        )?;
                         for (i, &x) in l.q_diag.iter().enumerate() {
                             v.range(&format!("{f}.lqr.q_diag[{i}]"), x, 0.0, 1e12, true)?;
                         }

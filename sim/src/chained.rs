@@ -260,7 +260,9 @@ mod tests {
         let (k2, k3, k4) = (0.1, 0.1, 1.0);
         let cf = ChainedForm::new(GearConstants::new(&[k2, k3, k4]).unwrap());
         let (t1, t2, t3) = (0.3_f64, -0.2_f64, 0.4_f64);
-        let z = cf.to_chained(&Configuration::new(&[t1, t2, t3], 1.5)).unwrap();
+        let z = cf
+            .to_chained(&Configuration::new(&[t1, t2, t3], 1.5))
+            .unwrap();
         let f4 = k3 / k4 * t2.tan() / t3.cos();
         let f3 = k2 / k4 * t1.tan() / (t2.cos() * t3.cos());
         let dz3_dt2 = k3 / k4 / (t2.cos().powi(2) * t3.cos());

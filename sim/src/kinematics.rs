@@ -12,7 +12,9 @@ use thiserror::Error;
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum ModelError {
     /// The number of joints is outside the supported range.
-    #[error("{joints} joints is outside the supported range {MIN_JOINTS}..={MAX_JOINTS} (n = 3..8)")]
+    #[error(
+        "{joints} joints is outside the supported range {MIN_JOINTS}..={MAX_JOINTS} (n = 3..8)"
+    )]
     JointCount { joints: usize },
     /// A list has the wrong length for the number of joints.
     #[error("`{field}` needs {expected} values for {joints} joints, got {got}")]

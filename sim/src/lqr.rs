@@ -32,7 +32,10 @@ pub fn care(
     r: &DMatrix<f64>,
 ) -> Result<DMatrix<f64>, LqrError> {
     let n = a.nrows();
-    if a.ncols() != n || b.nrows() != n || q.shape() != (n, n) || r.shape() != (b.ncols(), b.ncols())
+    if a.ncols() != n
+        || b.nrows() != n
+        || q.shape() != (n, n)
+        || r.shape() != (b.ncols(), b.ncols())
     {
         return Err(LqrError::Shape(format!(
             "A {:?}, B {:?}, Q {:?}, R {:?}",
@@ -58,10 +61,9 @@ pub fn care(
     let mut converged = false;
     for _ in 0..200 {
         let det = z.determinant().abs();
-        let zi = z
-            .clone()
-            .try_inverse()
-            .ok_or_else(|| LqrError::NoSolution("Hamiltonian has imaginary-axis eigenvalues".into()))?;
+        let zi = z.clone().try_inverse().ok_or_else(|| {
+            LqrError::NoSolution("Hamiltonian has imaginary-axis eigenvalues".into())
+        })?;
         let c = if det > 0.0 && det.is_finite() {
             det.powf(1.0 / (2 * n) as f64)
         } else {
@@ -76,7 +78,9 @@ pub fn care(
         }
     }
     if !converged {
-        return Err(LqrError::NoSolution("sign iteration did not converge".into()));
+        return Err(LqrError::NoSolution(
+            "sign iteration did not converge".into(),
+        ));
     }
     let w11 = z.view((0, 0), (n, n)).into_owned();
     let w12 = z.view((0, n), (n, n)).into_owned();

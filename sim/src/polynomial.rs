@@ -13,8 +13,8 @@
 use crate::chained::{ChainedCoords, ChainedForm};
 use crate::config::{Command, Configuration, MAX_DIM};
 use crate::controller::{ControlError, Controller};
-use crate::time_scaling::{TimeScaled, TimeScaling};
 use crate::jet::factorial;
+use crate::time_scaling::{TimeScaled, TimeScaling};
 use nalgebra::{DMatrix, DVector};
 
 /// An open-loop input trajectory u(t) on [0, duration].
@@ -170,7 +170,6 @@ impl PolynomialSteering {
             scale_factor: None,
         })
     }
-
 }
 
 impl Controller for PolynomialSteering {

@@ -60,7 +60,10 @@ pub fn run(
     controller
         .sample(t0, &y0)
         .map_err(|source| SimError::Control { t: t0, source })?;
-    let duration = match spec.duration.or_else(|| controller.horizon().map(|h| h - t0)) {
+    let duration = match spec
+        .duration
+        .or_else(|| controller.horizon().map(|h| h - t0))
+    {
         Some(d) if d > 0.0 && d.is_finite() => d,
         Some(d) => return Err(SimError::Spec(format!("run length {d} s must be > 0"))),
         None => {
@@ -70,7 +73,10 @@ pub fn run(
         }
     };
     if !(spec.dt > 0.0 && spec.dt.is_finite()) {
-        return Err(SimError::Spec(format!("time step {} s must be > 0", spec.dt)));
+        return Err(SimError::Spec(format!(
+            "time step {} s must be > 0",
+            spec.dt
+        )));
     }
     let t_end = t0 + duration;
     let steps = ((duration / spec.dt) - 1e-9).ceil().max(1.0) as usize;
@@ -87,7 +93,11 @@ pub fn run(
         controller
             .sample(t, &y)
             .map_err(|source| SimError::Control { t, source })?;
-        let h = if step + 1 == steps { t_end - t } else { spec.dt };
+        let h = if step + 1 == steps {
+            t_end - t
+        } else {
+            spec.dt
+        };
         let u = plant.step(h, controller)?;
         report(step, t, &y, u)?;
     }

@@ -45,8 +45,14 @@ pub struct TimeScaled<P> {
 
 #[derive(Clone, Debug)]
 enum Retiming {
-    Uniform { factor: f64 },
-    Table { t: Vec<f64>, s: Vec<f64>, rate: Vec<f64> },
+    Uniform {
+        factor: f64,
+    },
+    Table {
+        t: Vec<f64>,
+        s: Vec<f64>,
+        rate: Vec<f64>,
+    },
 }
 
 impl<P: OpenLoopPlan> TimeScaled<P> {

@@ -80,7 +80,10 @@ fn polynomial_steering_error_at_seven_dimensions_is_pure_integration_error() {
     let e2 = steer(6, 1.0, 5.0, 2.0, 2.5e-4);
     assert!(e2 < 1e-4, "E = {e2:e}°");
     let order = (e1 / e2).log2();
-    assert!((order - 4.0).abs() < 0.5, "observed order {order} (E {e1:e} → {e2:e})");
+    assert!(
+        (order - 4.0).abs() < 0.5,
+        "observed order {order} (E {e1:e} → {e2:e})"
+    );
 }
 
 #[test]
@@ -152,7 +155,15 @@ fn sordalen_shrinks_the_state_by_a_steady_factor_per_period() {
     let (m, _) = run_kinematic(k, x0, &mut c, 1e-3, Some(60.0), &mut obs);
     let n = &obs.norms;
     eprintln!("‖q‖ per period: {n:?}");
-    eprintln!("final θ [deg]: {:?}", m.last.unwrap().theta().iter().map(|t| t.to_degrees()).collect::<Vec<_>>());
+    eprintln!(
+        "final θ [deg]: {:?}",
+        m.last
+            .unwrap()
+            .theta()
+            .iter()
+            .map(|t| t.to_degrees())
+            .collect::<Vec<_>>()
+    );
     // Exponential convergence: after the first two periods (transient), every period multiplies
     // ‖q‖ by the same factor ρ < 1, to within 5 % (measured here: ρ ≈ 0.85 for these gains).
     assert!(n.len() >= 9, "60 s is 9 full periods of 2π s");
@@ -162,7 +173,10 @@ fn sordalen_shrinks_the_state_by_a_steady_factor_per_period() {
     eprintln!("ratios {ratios:?}, geometric mean {mean}");
     assert!(mean < 0.95, "no contraction: mean factor {mean}");
     for r in &ratios {
-        assert!((r / mean - 1.0).abs() < 0.05, "ratio {r} vs mean {mean}: not exponential");
+        assert!(
+            (r / mean - 1.0).abs() < 0.05,
+            "ratio {r} vs mean {mean}: not exponential"
+        );
     }
 }
 

@@ -67,7 +67,9 @@ pub fn main(a: CheckArgs) -> Result<(), Failure> {
     }
     println!("{} passed, {} failed", checked - failed, failed);
     if failed > 0 {
-        return Err(Failure::Check(format!("{failed} of {checked} checks failed")));
+        return Err(Failure::Check(format!(
+            "{failed} of {checked} checks failed"
+        )));
     }
     Ok(())
 }

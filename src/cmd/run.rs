@@ -20,7 +20,10 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
         None => scene.plant,
     };
     let out = a.out.clone().unwrap_or_else(|| {
-        let stem = scene.name.trim_end_matches(".toml").replace(['\\', ':'], "_");
+        let stem = scene
+            .name
+            .trim_end_matches(".toml")
+            .replace(['\\', ':'], "_");
         PathBuf::from("out").join(stem.trim_start_matches(['/', '.']))
     });
     let io = |e: anyhow::Error| Failure::Input(e);
@@ -44,7 +47,10 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
     let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
     write_atomic(&out.join("summary.json"), json.as_bytes()).map_err(Failure::Sim)?;
     if let Some(p) = &a.plot {
-        let title = format!("{} — {} on the {} plant", scene.name, summary.controller, summary.plant);
+        let title = format!(
+            "{} — {} on the {} plant",
+            scene.name, summary.controller, summary.plant
+        );
         plot.draw(p, &title)
             .map_err(|e| Failure::Sim(anyhow!("{e:#}")))?;
     }
@@ -52,7 +58,11 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
         println!("{json}");
     } else {
         print_human(&summary);
-        println!("wrote     {}, {}", trace_path.display(), out.join("summary.json").display());
+        println!(
+            "wrote     {}, {}",
+            trace_path.display(),
+            out.join("summary.json").display()
+        );
         if let Some(p) = &a.plot {
             println!("plot      {}", p.display());
         }
@@ -67,7 +77,10 @@ fn list(v: &[f64]) -> String {
 
 /// The short human summary.
 pub fn print_human(s: &RunSummary) {
-    println!("scene     {} ({} law, {} plant, {} joints)", s.scene, s.controller, s.plant, s.joints);
+    println!(
+        "scene     {} ({} law, {} plant, {} joints)",
+        s.scene, s.controller, s.plant, s.joints
+    );
     println!(
         "ran       {:.4} s simulated in {} steps of {} s ({:.3} s wall)",
         s.duration_s, s.steps, s.dt_s, s.wall_s
@@ -75,9 +88,19 @@ pub fn print_human(s: &RunSummary) {
     if let Some(f) = s.time_scale_factor {
         println!("scaling   uniform time scale S_f = {f:.4}");
     }
-    println!("final θ   {} deg   (target {})", list(&s.final_theta_deg), list(&s.target_theta_deg));
-    println!("final φ   {:.6} rad (target {:.6})", s.final_phi_rad, s.target_phi_rad);
-    println!("E         {:.6e} deg  (Σ|θf − θd|, eq. 38)", s.error_index_deg);
+    println!(
+        "final θ   {} deg   (target {})",
+        list(&s.final_theta_deg),
+        list(&s.target_theta_deg)
+    );
+    println!(
+        "final φ   {:.6} rad (target {:.6})",
+        s.final_phi_rad, s.target_phi_rad
+    );
+    println!(
+        "E         {:.6e} deg  (Σ|θf − θd|, eq. 38)",
+        s.error_index_deg
+    );
     println!(
         "inputs    max |u1| = {:.4} rad/s, max |u2| = {:.4} rad/s; max |θ| = {} deg",
         s.max_abs_u1,

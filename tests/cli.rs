@@ -1,0 +1,273 @@
+//! End-to-end runs of the `nhsim` binary: outputs, exit codes and bad-input messages.
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+use std::path::Path;
+
+const SIM1: &str = include_str!("../scenes/builtin/paper/sim1.toml");
+
+fn nhsim() -> Command {
+    Command::cargo_bin("nhsim").unwrap()
+}
+
+/// Writes `src` to a scene file and runs `nhsim run` on it.
+fn run_scene(dir: &Path, src: &str) -> assert_cmd::assert::Assert {
+    let f = dir.join("bad.toml");
+    std::fs::write(&f, src).unwrap();
+    nhsim()
+        .args(["run", f.to_str().unwrap(), "--out"])
+        .arg(dir.join("out"))
+        .assert()
+}
+
+/// Asserts exit code 2 and a message naming the file, `line:column`, the field and `needle`.
+fn rejects(src: &str, line: usize, field: &str, needle: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let a = run_scene(dir.path(), src).code(2);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("bad.toml:"), "no file in: {err}");
+    assert!(
+        err.contains(&format!(":{line}:")),
+        "no line {line} in: {err}"
+    );
+    assert!(err.contains(field), "no field {field} in: {err}");
+    assert!(err.contains(needle), "no '{needle}' in: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(!dir.path().join("out/summary.json").exists());
+}
+
+fn line_of(src: &str, pat: &str) -> usize {
+    src.lines().position(|l| l.contains(pat)).unwrap() + 1
+}
+
+#[test]
+fn run_writes_trace_and_summary_with_the_documented_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let plot = dir.path().join("p.png");
+    let a = nhsim()
+        .args(["run", "paper/sim4", "--json", "--out"])
+        .arg(&out)
+        .arg("--plot")
+        .arg(&plot)
+        .assert()
+        .success();
+    let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    for k in [
+        "scene",
+        "plant",
+        "duration_s",
+        "steps",
+        "final_theta_deg",
+        "target_theta_deg",
+        "error_index_deg",
+        "max_abs_u1",
+        "max_abs_u2",
+        "wall_s",
+    ] {
+        assert!(v.get(k).is_some(), "summary lacks {k}");
+    }
+    assert_eq!(v["scene"], "paper/sim4");
+    assert_eq!(v["steps"], 20000);
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(file, v);
+    let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    let mut lines = trace.lines();
+    assert_eq!(lines.next().unwrap(), "t,theta1,theta2,theta3,phi,u1,u2");
+    assert_eq!(trace.lines().count(), 1 + 20001);
+    // The last row is the final state of the summary.
+    let last: Vec<f64> = trace
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let th1 = v["final_theta_deg"][0].as_f64().unwrap();
+    assert!((last[1].to_degrees() - th1).abs() < 1e-9);
+    assert!((last[0] - 20.0).abs() < 1e-9);
+    let png = std::fs::read(&plot).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+}
+
+#[test]
+fn check_passes_on_the_shipped_scenes() {
+    nhsim()
+        .arg("check")
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("PASS").and(predicate::str::contains("FAIL").not()));
+}
+
+#[test]
+fn check_fails_with_exit_1_when_an_expectation_is_wrong() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("s.toml");
+    std::fs::write(
+        &f,
+        SIM1.replace(
+            "duration_s = { value = 10.0, tol = 1e-9 }",
+            "duration_s = { value = 11.0, tol = 1e-9 }",
+        ),
+    )
+    .unwrap();
+    nhsim()
+        .args(["check", f.to_str().unwrap()])
+        .assert()
+        .code(1)
+        .stdout(predicate::str::contains("FAIL"));
+}
+
+#[test]
+fn scenes_lists_every_shipped_scene() {
+    nhsim()
+        .arg("scenes")
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("paper/sim1").and(predicate::str::contains("paper/sim4")));
+}
+
+#[test]
+fn dynamic_plant_is_reported_as_not_yet_available() {
+    nhsim()
+        .args(["run", "paper/sim1", "--plant", "dynamic", "--out"])
+        .arg(tempfile::tempdir().unwrap().path())
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("not yet available"));
+}
+
+#[test]
+fn missing_scene_file_is_bad_input() {
+    nhsim()
+        .args(["run", "no/such/scene.toml"])
+        .assert()
+        .code(2)
+        .stderr(
+            predicate::str::contains("no/such/scene.toml")
+                .and(predicate::str::contains("paper/sim1")),
+        );
+}
+
+#[test]
+fn unknown_key_is_rejected_with_its_location() {
+    let src = SIM1.replace("phi0_rad = 0.0", "phi0_rad = 0.0\nspeed = 3");
+    rejects(&src, line_of(&src, "speed = 3"), "speed", "unknown field");
+}
+
+#[test]
+fn wrong_type_is_rejected_with_its_location() {
+    let src = SIM1.replace("dt_s = 1e-3", "dt_s = \"fast\"");
+    rejects(
+        &src,
+        line_of(&src, "dt_s"),
+        "simulation.dt_s",
+        "invalid type",
+    );
+}
+
+#[test]
+fn missing_field_is_rejected_naming_it() {
+    let src = SIM1.replace("theta0_deg = [-20.0, -20.0, -20.0]\n", "");
+    rejects(
+        &src,
+        line_of(&src, "[manipulator]"),
+        "theta0_deg",
+        "missing field",
+    );
+}
+
+#[test]
+fn negative_gear_constant_is_rejected_with_the_allowed_range() {
+    let src = SIM1.replace("k = [0.1, 0.1, 1.0]", "k = [0.1, -0.1, 1.0]");
+    rejects(&src, line_of(&src, "k = ["), "manipulator.k[1]", "(0, ∞)");
+}
+
+#[test]
+fn initial_angle_outside_the_chart_is_rejected() {
+    let src = SIM1.replace(
+        "theta0_deg = [-20.0, -20.0, -20.0]",
+        "theta0_deg = [-20.0, 95.0, -20.0]",
+    );
+    rejects(
+        &src,
+        line_of(&src, "theta0_deg"),
+        "manipulator.theta0_deg[1]",
+        "(-90, 90)",
+    );
+}
+
+#[test]
+fn zero_duration_is_rejected() {
+    let src = SIM1.replace(
+        "[controller.polynomial]\nduration_s = 10.0",
+        "[controller.polynomial]\nduration_s = 0.0",
+    );
+    rejects(
+        &src,
+        line_of(&src, "duration_s = 0.0"),
+        "controller.polynomial.duration_s",
+        "(0, 10000000)",
+    );
+}
+
+#[test]
+fn too_many_joints_is_rejected() {
+    let src = SIM1.replace(
+        "k = [0.1, 0.1, 1.0]",
+        "k = [0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 1.0]",
+    );
+    rejects(
+        &src,
+        line_of(&src, "k = ["),
+        "manipulator.k",
+        "2..=7 joints (n = 3..8)",
+    );
+}
+
+#[test]
+fn too_few_joints_is_rejected() {
+    let src = SIM1.replace("k = [0.1, 0.1, 1.0]", "k = [1.0]");
+    rejects(
+        &src,
+        line_of(&src, "k = ["),
+        "manipulator.k",
+        "2..=7 joints (n = 3..8)",
+    );
+}
+
+#[test]
+fn nan_is_rejected() {
+    let src = SIM1.replace("phi0_rad = 0.0", "phi0_rad = nan");
+    rejects(
+        &src,
+        line_of(&src, "phi0_rad"),
+        "manipulator.phi0_rad",
+        "outside the allowed range",
+    );
+}
+
+#[test]
+fn unknown_expect_metric_is_rejected_listing_the_known_ones() {
+    let src = SIM1.replace("[expect]", "[expect]\nspeed = { max = 1 }");
+    rejects(
+        &src,
+        line_of(&src, "speed = {"),
+        "expect.speed",
+        "error_index_deg",
+    );
+}
+
+#[test]
+fn binary_garbage_is_rejected() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("bad.toml");
+    std::fs::write(&f, [0xff, 0xfe, 0x00, 0x12, 0x80]).unwrap();
+    nhsim()
+        .args(["run", f.to_str().unwrap()])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("bad.toml").and(predicate::str::contains("not UTF-8")));
+}
