@@ -1,1 +1,15 @@
+//! # nhsim-contact: contact mechanics of a ball between wheels
+//!
+//! Pure functions and small types, no rigid-body engine: materials ([`material`]), the Hertz
+//! normal contact ([`hertz`], with [`elliptic`] integrals and [`geometry`]), subsurface stress
+//! ([`stress`] from the [`kernels`] of Boussinesq and Cerruti), limits ([`limits`]) and the
+//! stateful traction law ([`traction`]). SI units throughout: m, N, Pa, s, rad.
 
+pub mod elliptic;
+pub mod geometry;
+pub mod hertz;
+pub mod material;
+
+pub use geometry::{BallOnWheel, RimProfile};
+pub use hertz::{HertzContact, HertzMethod, Patch};
+pub use material::{ContactModuli, Material};
