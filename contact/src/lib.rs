@@ -8,8 +8,15 @@
 pub mod elliptic;
 pub mod geometry;
 pub mod hertz;
+pub mod kernels;
+pub mod limits;
 pub mod material;
+pub mod stress;
+pub mod traction;
 
 pub use geometry::{BallOnWheel, RimProfile};
 pub use hertz::{HertzContact, HertzMethod, Patch};
 pub use material::{ContactModuli, Material};
+pub use limits::{allowable_normal_force, spin_coefficient, transmissible_torque};
+pub use stress::MaxShear;
+pub use traction::{BristleState, ContactKinematics, CreepCoefficients, Traction, TractionLaw};

@@ -1,0 +1,269 @@
+//! Subsurface stress under a Hertz contact and its maximum shear (Tresca) stress.
+//!
+//! The stress at a point is the superposition of the point-load solutions of [`crate::kernels`]
+//! over the Hertz pressure p = p₀√(1 − (x/aₓ)² − (y/a_y)²) and, when sliding with coefficient
+//! μ, the traction q = μp in +x (Hamilton & Goodman 1966). The patch is mapped by
+//! x = aₓ sin t cos φ, y = a_y sin t sin φ, which turns the square-root edge into a smooth
+//! integrand: Gauss–Legendre in t, trapezoid (spectral for periodic functions) in φ.
+//!
+//! Because the problem is self-similar in the load, τ_max/p₀ and depth/aₓ depend only on the
+//! aspect a_y/aₓ, ν and μ: [`MaxShear::search`] finds them once per contact geometry, and a load
+//! then costs one multiplication. Frictionless, the maximum lies on the z-axis (1-D search);
+//! with friction it moves off-axis toward the surface (2-D search in the plane y = 0).
+//! Validated against the closed-form axis stresses of the circular contact
+//! (Johnson 1985, eq. 3.45; τ_max ≈ 0.31 p₀ at z ≈ 0.48a for ν = 0.3).
+//!
+//! The search keeps z ≥ 0.05·min(aₓ, a_y): for μ ≳ 0.25 the true maximum reaches the surface
+//! and [`MaxShear::at_surface_limit`] is set (the value is then a lower bound).
+
+use crate::kernels::{boussinesq, cerruti, Stress};
+use std::f64::consts::PI;
+
+/// Gauss–Legendre nodes and weights on [a, b] (Newton on Pₙ; Numerical Recipes `gauleg`).
+pub fn gauss_legendre(n: usize, a: f64, b: f64) -> Vec<(f64, f64)> {
+    let mut out = vec![(0.0, 0.0); n];
+    let (xm, xl) = (0.5 * (b + a), 0.5 * (b - a));
+    for i in 0..n.div_ceil(2) {
+        let mut z = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut pp = 0.0;
+        for _ in 0..100 {
+            let (mut p1, mut p2) = (1.0, 0.0);
+            for j in 0..n {
+                let p3 = p2;
+                p2 = p1;
+                p1 = ((2 * j + 1) as f64 * z * p2 - j as f64 * p3) / (j + 1) as f64;
+            }
+            pp = n as f64 * (z * p1 - p2) / (z * z - 1.0);
+            let z1 = z;
+            z = z1 - p1 / pp;
+            if (z - z1).abs() < 1e-15 {
+                break;
+            }
+        }
+        let w = 2.0 * xl / ((1.0 - z * z) * pp * pp);
+        out[i] = (xm - xl * z, w);
+        out[n - 1 - i] = (xm + xl * z, w);
+    }
+    out
+}
+
+/// Quadrature of the Hertz ellipse of unit peak pressure: points (x, y) and weights w with
+/// Σ w f(x, y) ≈ ∫∫ p(x, y)/p₀ f(x, y) dA.
+#[derive(Debug, Clone)]
+pub struct PatchQuadrature {
+    nodes: Vec<(f64, f64, f64)>,
+}
+
+impl PatchQuadrature {
+    /// Quadrature of the ellipse with semi-axes aₓ, a_y, using `nt` × `nphi` points.
+    pub fn new(a_x: f64, a_y: f64, nt: usize, nphi: usize) -> Self {
+        let mut nodes = Vec::with_capacity(nt * nphi);
+        for (t, wt) in gauss_legendre(nt, 0.0, PI / 2.0) {
+            // p/p₀ = cos t, dA = aₓ a_y ρ dρ dφ with ρ = sin t, dρ = cos t dt
+            let radial = wt * t.cos() * t.sin() * t.cos() * a_x * a_y;
+            for j in 0..nphi {
+                let phi = 2.0 * PI * j as f64 / nphi as f64;
+                let w = radial * 2.0 * PI / nphi as f64;
+                nodes.push((a_x * t.sin() * phi.cos(), a_y * t.sin() * phi.sin(), w));
+            }
+        }
+        Self { nodes }
+    }
+
+    /// ∫∫ p/p₀ f dA.
+    pub fn integrate(&self, mut f: impl FnMut(f64, f64) -> f64) -> f64 {
+        self.nodes.iter().map(|&(x, y, w)| w * f(x, y)).sum()
+    }
+
+    /// Stress at (x, y, z) per unit p₀ under pressure p and traction μp in +x.
+    pub fn stress(&self, x: f64, y: f64, z: f64, nu: f64, mu: f64) -> Stress {
+        let mut s = Stress::default();
+        for &(xs, ys, w) in &self.nodes {
+            s.add_scaled(&boussinesq(x - xs, y - ys, z, nu), w);
+            if mu != 0.0 {
+                s.add_scaled(&cerruti(x - xs, y - ys, z, nu), mu * w);
+            }
+        }
+        s
+    }
+}
+
+/// Closed-form stresses on the axis of a frictionless circular contact, per p₀, at depth
+/// ζ = z/a (Johnson 1985, eq. 3.45): (σ_r, σ_z).
+pub fn circular_axis_stress(zeta: f64, nu: f64) -> (f64, f64) {
+    let sz = -1.0 / (1.0 + zeta * zeta);
+    let sr = -(1.0 + nu) * (1.0 - zeta * (1.0 / zeta).atan()) + 0.5 / (1.0 + zeta * zeta);
+    (sr, sz)
+}
+
+/// Golden-section maximisation of f on [lo, hi].
+fn golden_max(mut lo: f64, mut hi: f64, f: impl Fn(f64) -> f64, iters: usize) -> (f64, f64) {
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let mut x1 = hi - g * (hi - lo);
+    let mut x2 = lo + g * (hi - lo);
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..iters {
+        if f1 < f2 {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + g * (hi - lo);
+            f2 = f(x2);
+        } else {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - g * (hi - lo);
+            f1 = f(x1);
+        }
+    }
+    if f1 > f2 {
+        (x1, f1)
+    } else {
+        (x2, f2)
+    }
+}
+
+/// The maximum Tresca shear stress of the closed-form circular axis: (τ_max/p₀, z/a).
+pub fn circular_axis_max_shear(nu: f64) -> (f64, f64) {
+    let (z, t) = golden_max(
+        0.05,
+        2.0,
+        |z| {
+            let (sr, sz) = circular_axis_stress(z, nu);
+            0.5 * (sr - sz).abs()
+        },
+        80,
+    );
+    (t, z)
+}
+
+/// Location and value of the maximum shear stress of a Hertz contact, per unit p₀.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MaxShear {
+    /// τ_max / p₀.
+    pub tau_over_p0: f64,
+    /// Depth z / aₓ of the maximum.
+    pub depth_over_ax: f64,
+    /// Position x / aₓ of the maximum along the traction (0 frictionless).
+    pub x_over_ax: f64,
+    /// The maximum sits at the shallowest depth searched: the true one may be at the surface.
+    pub at_surface_limit: bool,
+}
+
+impl MaxShear {
+    /// Finds τ_max for an ellipse of semi-axes aₓ (traction direction) and a_y, Poisson ratio
+    /// ν and sliding traction coefficient μ ≥ 0.
+    pub fn search(a_x: f64, a_y: f64, nu: f64, mu: f64) -> Self {
+        // Scale out the size: work with aₓ = 1.
+        let ay = a_y / a_x;
+        let q = PatchQuadrature::new(1.0, ay, 48, 96);
+        let zmin = 0.05 * ay.min(1.0);
+        let zmax = 2.0 * ay.max(1.0);
+        let tau = |x: f64, z: f64| q.stress(x, 0.0, z, nu, mu).tresca();
+        // coarse scan
+        let (nx, nz) = if mu == 0.0 { (1, 40) } else { (21, 40) };
+        let mut best = (0.0, zmin, f64::NEG_INFINITY);
+        for i in 0..nx {
+            let x = if nx == 1 { 0.0 } else { -1.0 + 2.0 * i as f64 / (nx - 1) as f64 };
+            for k in 0..nz {
+                let z = zmin + (zmax - zmin) * k as f64 / (nz - 1) as f64;
+                let t = tau(x, z);
+                if t > best.2 {
+                    best = (x, z, t);
+                }
+            }
+        }
+        // refine: alternate golden searches in z and x around the best point
+        let (mut x, mut z, mut t) = best;
+        let dz0 = (zmax - zmin) / (nz - 1) as f64;
+        let mut dx = 2.0 / (nx.max(2) - 1) as f64;
+        let mut dz = dz0;
+        for _ in 0..4 {
+            let (zn, tn) = golden_max((z - dz).max(zmin), z + dz, |zz| tau(x, zz), 30);
+            if tn >= t {
+                z = zn;
+                t = tn;
+            }
+            if mu != 0.0 {
+                let (xn, tn) = golden_max(x - dx, x + dx, |xx| tau(xx, z), 30);
+                if tn >= t {
+                    x = xn;
+                    t = tn;
+                }
+                dx *= 0.5;
+            }
+            dz *= 0.5;
+        }
+        Self {
+            tau_over_p0: t,
+            depth_over_ax: z,
+            x_over_ax: x,
+            at_surface_limit: z <= zmin + 1e-3 * dz0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quadrature_integrates_the_hertz_load() {
+        // ∫∫ p dA = (2/3)π a b p₀
+        let q = PatchQuadrature::new(1.3, 0.6, 24, 48);
+        let f = q.integrate(|_, _| 1.0);
+        assert!((f / (2.0 / 3.0 * PI * 1.3 * 0.6) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn closed_form_axis_maximum_is_the_textbook_value() {
+        // Johnson: τ₁ ≈ 0.31 p₀ at z ≈ 0.48 a for ν = 0.3.
+        let (t, z) = circular_axis_max_shear(0.3);
+        assert!((t - 0.31).abs() < 0.005, "τ/p0 = {t}");
+        assert!((z - 0.48).abs() < 0.01, "z/a = {z}");
+    }
+
+    #[test]
+    fn integrated_kernels_reproduce_the_circular_axis_stresses() {
+        let q = PatchQuadrature::new(1.0, 1.0, 48, 96);
+        for zeta in [0.2, 0.48, 0.8, 1.5] {
+            let s = q.stress(0.0, 0.0, zeta, 0.3, 0.0);
+            let (sr, sz) = circular_axis_stress(zeta, 0.3);
+            assert!((s.zz - sz).abs() < 2e-4, "σz at {zeta}: {} vs {sz}", s.zz);
+            assert!((s.xx - sr).abs() < 2e-4, "σr at {zeta}: {} vs {sr}", s.xx);
+            assert!((s.yy - sr).abs() < 2e-4);
+        }
+    }
+
+    #[test]
+    fn frictionless_circular_search_finds_the_closed_form_maximum() {
+        let (t, z) = circular_axis_max_shear(0.3);
+        let m = MaxShear::search(1.0, 1.0, 0.3, 0.0);
+        assert!((m.tau_over_p0 / t - 1.0).abs() < 1e-3, "{m:?} vs {t}");
+        assert!((m.depth_over_ax - z).abs() < 5e-3, "{m:?} vs {z}");
+        assert!(!m.at_surface_limit);
+    }
+
+    #[test]
+    fn ellipse_raises_the_coefficient_slightly() {
+        // a/b ≈ 2: ≈ 0.32 p₀ (contact-mechanics notes), above the circular 0.31.
+        let circ = MaxShear::search(1.0, 1.0, 0.3, 0.0).tau_over_p0;
+        let ell = MaxShear::search(2.0, 1.0, 0.3, 0.0).tau_over_p0;
+        assert!(ell > circ && ell < 0.33, "ellipse {ell}, circle {circ}");
+    }
+
+    #[test]
+    fn sliding_friction_raises_the_maximum_and_moves_it_up_and_off_axis() {
+        let dry = MaxShear::search(1.0, 1.0, 0.3, 0.0);
+        let slid = MaxShear::search(1.0, 1.0, 0.3, 0.1);
+        // Hamilton & Goodman: ≈ +1 % at μ = 0.1, still below the surface.
+        let rise = slid.tau_over_p0 / dry.tau_over_p0 - 1.0;
+        assert!(rise > 0.0 && rise < 0.05, "rise {rise}");
+        assert!(slid.depth_over_ax < dry.depth_over_ax);
+        assert!(slid.x_over_ax.abs() > 0.01);
+        assert!(!slid.at_surface_limit);
+        // At μ = 0.4 the maximum reaches the surface.
+        assert!(MaxShear::search(1.0, 1.0, 0.3, 0.4).at_surface_limit);
+    }
+}

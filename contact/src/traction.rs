@@ -1,0 +1,356 @@
+//! Stateful tangential contact law for rolling, creeping and sliding steel contacts, and the
+//! Hunt–Crossley normal damping.
+//!
+//! ## Model
+//! Each contact keeps an elastic pre-sliding ("bristle") state: a tangential displacement
+//! u = (uₓ, u_y) [m] and a torsional rotation θ [rad] of the patch. Per step, with relative
+//! surface velocity v (body 1 relative to body 2, in the contact frame), relative spin ω about
+//! the normal and rolling speed V ≥ 0:
+//!
+//!   u̇ = v − (V/λ) u,  θ̇ = ω − (V/λ_s) θ,  F = −k_t u − c u̇,  M = −k_θ θ − c_θ θ̇,
+//!
+//! - k_t = 8G*c (Mindlin 1949, tangential stiffness of the patch; c = √(aₓa_y)),
+//!   k_θ = (16/3)Ĝc³ (Lubkin 1951, torsional stiffness of a bonded circle; Ĝ = series modulus);
+//! - the relaxation lengths λ = G c² C₁₁/k_t (C₂₂ for y) and λ_s = G c⁴ C₃₃/k_θ make the
+//!   steady state obey Kalker's linear theory (Kalker 1967; Johnson 1985 §8.2):
+//!   Fₓ = −G c² C₁₁ ξₓ, F_y = −G c² C₂₂ ξ_y, M_z = −G c⁴ C₃₃ φ with creepages ξ = v/V, φ = ω/V
+//!   (the lateral–spin coupling C₂₃ is neglected). At V = 0 the state is a pure spring: stiction.
+//!   This is the "transient" or relaxation-length form of rolling contact (Pacejka, *Tyre and
+//!   Vehicle Dynamics*, ch. 7; Shen, Hedrick & Elkins 1983 saturate Kalker the same way).
+//! - Coulomb's cap: the force and spin torque share one friction budget,
+//!   (|F|/μN)² + (M/M_s)² ≤ 1 with M_s = s μ N c the full-slip spin torque
+//!   ([`crate::limits::spin_coefficient`]). Beyond it the contact slides: both are scaled onto
+//!   the limit and the elastic state is reset to the capped force. So spin creep eats part of
+//!   the μN budget, as on the gear's equator wheels.
+//! - Light viscous damping c = k_t τ_d on the bristle (τ_d in [`TractionLaw::damping_time_s`]).
+//!
+//! The relaxation term is integrated implicitly (u ← (u + v dt)/(1 + V dt/λ)) and the force is
+//! taken from the updated state, so the discrete law is unconditionally stable and dissipative
+//! over any closed cycle, and its steady creep equals Kalker's linear value exactly.
+//!
+//! Normal damping is Hunt & Crossley (1975): F = K δ^{3/2}(1 + (3/2)c δ̇), never pulling.
+
+use crate::hertz::Patch;
+use crate::material::ContactModuli;
+
+/// Kalker's linear-theory creep coefficients (dimensionless).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CreepCoefficients {
+    /// Longitudinal C₁₁.
+    pub c11: f64,
+    /// Lateral C₂₂.
+    pub c22: f64,
+    /// Lateral–spin C₂₃ (not used by the law; kept for reports).
+    pub c23: f64,
+    /// Spin C₃₃.
+    pub c33: f64,
+}
+
+impl Default for CreepCoefficients {
+    /// Circular patch (a/b = 1), ν = 0.25, from Kalker's table (Kalker 1967, reproduced in
+    /// Johnson 1985 Table 8.1, and Kalker 1990): C₁₁ = 4.12, C₂₂ = 3.67, C₂₃ = 1.47, C₃₃ = 1.19.
+    /// Used for steel (ν = 0.3) without correction; override from the scene for other patches.
+    fn default() -> Self {
+        Self {
+            c11: 4.12,
+            c22: 3.67,
+            c23: 1.47,
+            c33: 1.19,
+        }
+    }
+}
+
+/// Parameters of the traction law of one contact.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TractionLaw {
+    /// Coulomb friction coefficient μ.
+    pub mu: f64,
+    /// Elastic moduli of the pair.
+    pub moduli: ContactModuli,
+    /// Kalker coefficients.
+    pub creep: CreepCoefficients,
+    /// Spin coefficient s of the full-slip spin torque M_s = s μ N c (3π/16 for a circle).
+    pub spin_coeff: f64,
+    /// Bristle damping time τ_d [s]: c = k_t τ_d (light: ≈ one step).
+    pub damping_time_s: f64,
+}
+
+/// Relative motion at a contact, in its frame (x rolling direction, y lateral, z normal).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ContactKinematics {
+    /// Sliding velocity of body 1's surface point relative to body 2's [m/s].
+    pub slip_velocity: [f64; 2],
+    /// Relative angular velocity about the normal [rad/s].
+    pub spin_rate: f64,
+    /// Rolling speed: mean speed of the surface points through the patch, ≥ 0 [m/s].
+    pub rolling_speed: f64,
+}
+
+/// Elastic pre-sliding state of one contact.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BristleState {
+    /// Tangential displacement [m].
+    pub u: [f64; 2],
+    /// Torsional rotation [rad].
+    pub theta: f64,
+}
+
+/// What the law returns for one step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Traction {
+    /// Tangential force on body 1 [N] (opposes its slip).
+    pub force: [f64; 2],
+    /// Spin torque on body 1 about the normal [N·m].
+    pub spin_torque: f64,
+    /// Speed of the part of the relative motion not taken up elastically [m/s] (creep or slide).
+    pub slip_speed: f64,
+    /// The friction budget is exhausted: gross sliding.
+    pub sliding: bool,
+    /// Use of the friction budget, √((|F|/μN)² + (M/M_s)²) ≤ 1.
+    pub utilisation: f64,
+}
+
+impl TractionLaw {
+    /// Steel-on-steel law with friction μ for a patch of aspect a_y/aₓ (spin coefficient).
+    pub fn new(mu: f64, moduli: ContactModuli, spin_coeff: f64) -> Self {
+        Self {
+            mu,
+            moduli,
+            creep: CreepCoefficients::default(),
+            spin_coeff,
+            damping_time_s: 0.0,
+        }
+    }
+
+    /// Tangential stiffness k_t = 8G*c of a patch [N/m].
+    pub fn tangential_stiffness(&self, patch: &Patch) -> f64 {
+        8.0 * self.moduli.g_star * patch.c()
+    }
+
+    /// Torsional stiffness k_θ = (16/3)Ĝc³ [N·m/rad].
+    pub fn torsional_stiffness(&self, patch: &Patch) -> f64 {
+        16.0 / 3.0 * self.moduli.g_series * patch.c().powi(3)
+    }
+
+    /// Advances `state` by `dt` under `kin` on `patch`, returning the traction.
+    pub fn step(
+        &self,
+        state: &mut BristleState,
+        kin: &ContactKinematics,
+        patch: &Patch,
+        dt: f64,
+    ) -> Traction {
+        let n = patch.force_n;
+        if n <= 0.0 || dt <= 0.0 {
+            *state = BristleState::default();
+            return Traction::default();
+        }
+        let c = patch.c();
+        let g = self.moduli.g_combined;
+        let kt = self.tangential_stiffness(patch);
+        let kth = self.torsional_stiffness(patch);
+        let lam = [g * c * c * self.creep.c11 / kt, g * c * c * self.creep.c22 / kt];
+        let lam_s = g * c.powi(4) * self.creep.c33 / kth;
+        let v_roll = kin.rolling_speed.max(0.0);
+        let old = *state;
+        let mut u = [0.0; 2];
+        let mut force = [0.0; 2];
+        for i in 0..2 {
+            u[i] = (old.u[i] + kin.slip_velocity[i] * dt) / (1.0 + v_roll * dt / lam[i]);
+            force[i] = -kt * (u[i] + self.damping_time_s * (u[i] - old.u[i]) / dt);
+        }
+        let mut th = (old.theta + kin.spin_rate * dt) / (1.0 + v_roll * dt / lam_s);
+        let mut torque = -kth * (th + self.damping_time_s * (th - old.theta) / dt);
+        let f_max = self.mu * n;
+        let m_max = self.spin_coeff * self.mu * n * c;
+        let util = ((force[0].hypot(force[1]) / f_max).powi(2) + (torque / m_max).powi(2)).sqrt();
+        let sliding = util > 1.0;
+        if sliding {
+            for i in 0..2 {
+                force[i] /= util;
+                u[i] = -force[i] / kt;
+            }
+            torque /= util;
+            th = -torque / kth;
+        }
+        let slip = [
+            kin.slip_velocity[0] - (u[0] - old.u[0]) / dt,
+            kin.slip_velocity[1] - (u[1] - old.u[1]) / dt,
+        ];
+        state.u = u;
+        state.theta = th;
+        Traction {
+            force,
+            spin_torque: torque,
+            slip_speed: slip[0].hypot(slip[1]),
+            sliding,
+            utilisation: util.min(1.0),
+        }
+    }
+}
+
+/// Hunt–Crossley normal force F = K δ^{3/2}(1 + (3/2) c δ̇), clamped at 0 (no adhesion) [N].
+/// K from [`crate::hertz::HertzContact::k_hertz`], c [s/m] (≈ 0.2·(1 − e)/v_impact for a
+/// restitution e at impact speed v).
+pub fn hunt_crossley(k_hertz: f64, delta: f64, delta_rate: f64, c: f64) -> f64 {
+    if delta <= 0.0 {
+        return 0.0;
+    }
+    (k_hertz * delta.powf(1.5) * (1.0 + 1.5 * c * delta_rate)).max(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hertz::HertzContact;
+    use crate::material::Material;
+    use proptest::prelude::*;
+
+    fn setup(n: f64) -> (TractionLaw, Patch) {
+        let s = Material::suj2();
+        let m = ContactModuli::new(&s, &s);
+        let h = HertzContact::circular(1.0 / (1.0 / 0.019 + 1.0 / 0.010), m.e_star);
+        let law = TractionLaw::new(0.1, m, 3.0 * std::f64::consts::PI / 16.0);
+        (law, h.patch(n))
+    }
+
+    #[test]
+    fn steady_creep_follows_kalkers_linear_theory() {
+        let (law, patch) = setup(50.0);
+        let v_roll = 0.2; // m/s
+        let xi = 1e-5; // creepage well inside the linear range
+        let kin = ContactKinematics {
+            slip_velocity: [xi * v_roll, 0.0],
+            spin_rate: 0.0,
+            rolling_speed: v_roll,
+        };
+        let mut st = BristleState::default();
+        let mut t = Traction::default();
+        for _ in 0..20000 {
+            t = law.step(&mut st, &kin, &patch, 1e-5);
+        }
+        let c = patch.c();
+        let want = -law.moduli.g_combined * c * c * law.creep.c11 * xi;
+        assert!((t.force[0] / want - 1.0).abs() < 1e-6, "{} vs {want}", t.force[0]);
+        assert!(!t.sliding);
+        // Steady creep: all of the relative velocity is slip, none is elastic.
+        assert!((t.slip_speed / (xi * v_roll) - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn spin_creep_follows_the_linear_spin_coefficient() {
+        let (law, patch) = setup(80.0);
+        let (v_roll, phi) = (0.3, 0.05); // spin creepage φ = ω/V [1/m]
+        let kin = ContactKinematics {
+            slip_velocity: [0.0, 0.0],
+            spin_rate: phi * v_roll,
+            rolling_speed: v_roll,
+        };
+        let mut st = BristleState::default();
+        let mut t = Traction::default();
+        for _ in 0..20000 {
+            t = law.step(&mut st, &kin, &patch, 1e-5);
+        }
+        let c = patch.c();
+        let want = -law.moduli.g_combined * c.powi(4) * law.creep.c33 * phi;
+        assert!((t.spin_torque / want - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn sticks_below_mu_n_and_slides_above() {
+        let (law, patch) = setup(50.0);
+        let kt = law.tangential_stiffness(&patch);
+        let mu_n = law.mu * 50.0;
+        let mut st = BristleState::default();
+        let v = 1e-4; // m/s, no rolling: pure pre-sliding then gross slip
+        let kin = ContactKinematics {
+            slip_velocity: [v, 0.0],
+            ..Default::default()
+        };
+        let dt = 1e-6;
+        let mut x = 0.0;
+        let mut saw_stick = false;
+        let mut saw_slide = false;
+        for _ in 0..(3.0 * mu_n / kt / (v * dt)) as usize {
+            let t = law.step(&mut st, &kin, &patch, dt);
+            x += v * dt;
+            if kt * x < 0.99 * mu_n {
+                assert!(!t.sliding && (t.force[0] + kt * x).abs() < 1e-9 * mu_n, "spring phase");
+                saw_stick = true;
+            }
+            if kt * x > 1.01 * mu_n {
+                assert!(t.sliding && (t.force[0] + mu_n).abs() < 1e-9 * mu_n, "slide phase");
+                assert!((t.slip_speed - v).abs() < 1e-9);
+                saw_slide = true;
+            }
+        }
+        assert!(saw_stick && saw_slide);
+    }
+
+    #[test]
+    fn spin_uses_up_part_of_the_friction_budget() {
+        let (law, patch) = setup(50.0);
+        let dt = 1e-6;
+        let slide_with = |spin: f64| {
+            let mut st = BristleState::default();
+            let kin = ContactKinematics {
+                slip_velocity: [1e-3, 0.0],
+                spin_rate: spin,
+                rolling_speed: 0.0,
+            };
+            let mut t = Traction::default();
+            for _ in 0..20000 {
+                t = law.step(&mut st, &kin, &patch, dt);
+            }
+            t
+        };
+        let plain = slide_with(0.0);
+        let spun = slide_with(5.0);
+        assert!(plain.sliding && spun.sliding);
+        assert!((plain.force[0].abs() - law.mu * 50.0).abs() < 1e-9);
+        assert!(spun.force[0].abs() < 0.99 * plain.force[0].abs());
+    }
+
+    proptest! {
+        #[test]
+        fn a_closed_loading_cycle_dissipates_energy(amp in 1e-8f64..5e-6, freq in 1.0f64..200.0,
+                                                   n in 5.0f64..150.0, v_roll in 0.0f64..0.5,
+                                                   spin_amp in 0.0f64..2.0) {
+            // Relative displacement x(t) = amp sin ωt (and a spin oscillation): the work the
+            // contact force does on the relative motion over whole cycles must be ≤ 0.
+            let (mut law, patch) = setup(n);
+            law.damping_time_s = 1e-6;
+            let w = 2.0 * std::f64::consts::PI * freq;
+            let steps = 4000;
+            let dt = 1.0 / freq / steps as f64;
+            let mut st = BristleState::default();
+            let mut work = 0.0;
+            for cycle in 0..3 {
+                for k in 0..steps {
+                    let t = (cycle * steps + k) as f64 * dt;
+                    let kin = ContactKinematics {
+                        slip_velocity: [amp * w * (w * t).cos(), 0.3 * amp * w * (w * t).sin()],
+                        spin_rate: spin_amp * (w * t).cos(),
+                        rolling_speed: v_roll,
+                    };
+                    let tr = law.step(&mut st, &kin, &patch, dt);
+                    work += (tr.force[0] * kin.slip_velocity[0] + tr.force[1] * kin.slip_velocity[1]
+                        + tr.spin_torque * kin.spin_rate) * dt;
+                }
+            }
+            // ending state energy is stored, not created: W + stored ≤ 0
+            let stored = 0.5 * law.tangential_stiffness(&patch) * (st.u[0].powi(2) + st.u[1].powi(2))
+                + 0.5 * law.torsional_stiffness(&patch) * st.theta.powi(2);
+            prop_assert!(work + stored <= 1e-15, "work {work:e}, stored {stored:e}");
+        }
+    }
+
+    #[test]
+    fn hunt_crossley_never_pulls_and_damps_approach() {
+        assert_eq!(hunt_crossley(1e10, -1e-6, 0.0, 0.1), 0.0);
+        let f0 = hunt_crossley(1e10, 2e-6, 0.0, 0.1);
+        assert!((f0 - 1e10 * (2e-6f64).powf(1.5)).abs() < 1e-9);
+        assert!(hunt_crossley(1e10, 2e-6, 0.01, 0.1) > f0);
+        assert_eq!(hunt_crossley(1e10, 2e-6, -100.0, 0.1), 0.0);
+    }
+}
