@@ -30,6 +30,52 @@ pub enum Command {
     Check(CheckArgs),
     /// List the shipped scenes.
     Scenes,
+    /// Hertz contact of a ball on a wheel rim: patch, pressure, subsurface shear, allowable load.
+    #[command(
+        after_help = "Examples:\n  nhsim contact\n  nhsim contact --force 10:300:10 --plot fig6.png\n  nhsim contact --flat --mu 0.15 --safety-factor 1.5 --json"
+    )]
+    Contact(ContactArgs),
+}
+
+/// `nhsim contact`. Defaults are the paper's prototype (Section IV-B).
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct ContactArgs {
+    /// Ball radius [m].
+    #[arg(long, default_value_t = 0.019, value_name = "M")]
+    pub ball_radius: f64,
+    /// Wheel radius [m].
+    #[arg(long, default_value_t = 0.010, value_name = "M")]
+    pub wheel_radius: f64,
+    /// Crown radius of the rim [m] (default: the wheel radius, a circular contact).
+    #[arg(long, value_name = "M", conflicts_with = "flat")]
+    pub crown_radius: Option<f64>,
+    /// Flat (cylindrical) rim instead of a crowned one.
+    #[arg(long)]
+    pub flat: bool,
+    /// Material of ball and wheel: `suj2`, or a TOML file with a [material] table.
+    #[arg(long, default_value = "suj2", value_name = "NAME|FILE")]
+    pub material: String,
+    /// Friction coefficient μ of the sliding traction in the stress analysis.
+    #[arg(long, default_value_t = 0.1)]
+    pub mu: f64,
+    /// Safety factor on the shear strength for the allowable force.
+    #[arg(long, default_value_t = 1.0, value_name = "S")]
+    pub safety_factor: f64,
+    /// Normal forces [N] as FROM:TO:STEP.
+    #[arg(
+        long,
+        default_value = "10:200:10",
+        value_name = "FROM:TO:STEP",
+        allow_hyphen_values = true
+    )]
+    pub force: String,
+    /// Print JSON only.
+    #[arg(long)]
+    pub json: bool,
+    /// Draw normal force against maximum shear stress (the paper's Fig. 6) to this PNG.
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
 }
 
 /// Which plant to run.

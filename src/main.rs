@@ -10,6 +10,7 @@ fn main() {
         Command::Run(a) => nhsim::cmd::run::main(a),
         Command::Check(a) => nhsim::cmd::check::main(a),
         Command::Scenes => nhsim::cmd::scenes::main(),
+        Command::Contact(a) => nhsim::cmd::contact::main(a),
     };
     if let Err(f) = result {
         eprintln!("error: {f}");

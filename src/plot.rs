@@ -167,3 +167,91 @@ impl PlotRecorder {
         )
     }
 }
+
+/// The paper's Fig. 6: normal force [N] against maximum shear stress [MPa], with the strength
+/// (and strength / safety factor) as horizontal lines and the allowable force marked.
+pub fn draw_shear_vs_force(
+    path: &Path,
+    points: &[(f64, f64)],
+    strength_pa: f64,
+    safety_factor: f64,
+    allowable_n: f64,
+    material: &str,
+    mu: f64,
+) -> Result<()> {
+    register_font();
+    let e = |e: &dyn std::fmt::Display| anyhow!("plotting {}: {e}", path.display());
+    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let s_mpa = strength_pa * 1e-6;
+    let x_hi = points.iter().map(|p| p.0).fold(allowable_n, f64::max) * 1.05;
+    let y_hi = points.iter().map(|p| p.1).fold(s_mpa, f64::max) * 1.1;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!("Normal force vs maximum shear stress ({material}, μ = {mu})"),
+            ("sans-serif", 20),
+        )
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..x_hi, 0.0..y_hi)
+        .map_err(|x| e(&x))?;
+    chart
+        .configure_mesh()
+        .x_desc("normal force [N]")
+        .y_desc("maximum shear stress τmax [MPa]")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|x| e(&x))?;
+    let blue = BLUE.to_rgba();
+    chart
+        .draw_series(LineSeries::new(
+            points.iter().cloned(),
+            blue.stroke_width(2),
+        ))
+        .map_err(|x| e(&x))?
+        .label("τmax (Hertz + sliding traction)")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2)));
+    let red = RED.to_rgba();
+    chart
+        .draw_series(LineSeries::new(
+            vec![(0.0, s_mpa), (x_hi, s_mpa)],
+            red.stroke_width(2),
+        ))
+        .map_err(|x| e(&x))?
+        .label(format!("shear strength {s_mpa:.0} MPa"))
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
+    if safety_factor != 1.0 {
+        let lim = s_mpa / safety_factor;
+        let orange = Palette99::pick(4).to_rgba();
+        chart
+            .draw_series(LineSeries::new(
+                vec![(0.0, lim), (x_hi, lim)],
+                orange.stroke_width(1),
+            ))
+            .map_err(|x| e(&x))?
+            .label(format!("strength / {safety_factor}"))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], orange.stroke_width(1))
+            });
+    }
+    let green = Palette99::pick(1).to_rgba();
+    chart
+        .draw_series(LineSeries::new(
+            vec![(allowable_n, 0.0), (allowable_n, y_hi)],
+            green.stroke_width(2),
+        ))
+        .map_err(|x| e(&x))?
+        .label(format!("allowable force {allowable_n:.0} N"))
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], green.stroke_width(2)));
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(|x| e(&x))?;
+    root.present().map_err(|x| e(&x))?;
+    Ok(())
+}

@@ -271,3 +271,16 @@ fn binary_garbage_is_rejected() {
         .code(2)
         .stderr(predicate::str::contains("bad.toml").and(predicate::str::contains("not UTF-8")));
 }
+
+#[test]
+fn material_with_impossible_poisson_ratio_is_rejected() {
+    let src = format!(
+        "{SIM1}\n[material]\nname = \"odd\"\nyoungs_modulus_pa = 2e11\npoisson_ratio = 0.55\ndensity_kg_m3 = 7800\nshear_strength_pa = 7e8\n"
+    );
+    rejects(
+        &src,
+        line_of(&src, "poisson_ratio"),
+        "material.poisson_ratio",
+        "(-1, 0.5)",
+    );
+}

@@ -122,12 +122,17 @@ impl HertzContact {
                 let ca = (6.0 * kk * kk * e_bar * r_prime / (PI * e_prime)).cbrt();
                 let cb = (6.0 * e_bar * r_prime / (PI * kk * e_prime)).cbrt();
                 let cp = 3.0 / (2.0 * PI * ca * cb);
-                let cd = f_bar * (4.5 / (e_bar * r_prime) * (1.0 / (PI * kk * e_prime)).powi(2)).cbrt();
+                let cd =
+                    f_bar * (4.5 / (e_bar * r_prime) * (1.0 / (PI * kk * e_prime)).powi(2)).cbrt();
                 (ca, cb, cp, cd, 1.0 - (cb / ca).powi(2))
             }
         };
         // The major axis lies along the direction of smaller curvature.
-        let (cx, cy) = if kappa_x <= kappa_y { (ca, cb) } else { (cb, ca) };
+        let (cx, cy) = if kappa_x <= kappa_y {
+            (ca, cb)
+        } else {
+            (cb, ca)
+        };
         Self {
             e_star,
             eccentricity_sq: m,
@@ -235,7 +240,12 @@ mod tests {
     fn exact_ellipse_matches_a_textbook_example() {
         // Johnson §4.2 check through the defining relation: for e² found, B/A is reproduced and
         // F = (2/3)π a b p₀ closes the load balance.
-        let c = HertzContact::new(1.0 / 0.019, 1.0 / 0.019 + 1.0 / 0.010, E_STAR, HertzMethod::Exact);
+        let c = HertzContact::new(
+            1.0 / 0.019,
+            1.0 / 0.019 + 1.0 / 0.010,
+            E_STAR,
+            HertzMethod::Exact,
+        );
         let p = c.patch(50.0);
         assert!(((2.0 / 3.0) * PI * p.a_x * p.a_y * p.p0 / 50.0 - 1.0).abs() < 1e-12);
         let m = c.eccentricity_sq;
@@ -243,7 +253,12 @@ mod tests {
         let ratio = (1.0 / 0.019 + 1.0 / 0.010) / (1.0 / 0.019);
         assert!(((e / (1.0 - m) - k) / (k - e) / ratio - 1.0).abs() < 1e-10);
         // The long axis is across the rim (smaller curvature): a_x > a_y here? κx > κy → a_y long.
-        let flat = HertzContact::new(1.0 / 0.019 + 1.0 / 0.010, 1.0 / 0.019, E_STAR, HertzMethod::Exact);
+        let flat = HertzContact::new(
+            1.0 / 0.019 + 1.0 / 0.010,
+            1.0 / 0.019,
+            E_STAR,
+            HertzMethod::Exact,
+        );
         let pf = flat.patch(50.0);
         assert!(pf.a_y > pf.a_x);
     }
@@ -265,13 +280,19 @@ mod tests {
         let (mut worst_ab, mut worst_p, mut worst_d): (f64, f64, f64) = (0.0, 0.0, 0.0);
         for i in 0..60 {
             let ratio = 10f64.powf(2.0 * i as f64 / 59.0);
-            let ex = HertzContact::new(100.0, 100.0 * ratio, E_STAR, HertzMethod::Exact).patch(60.0);
-            let hb = HertzContact::new(100.0, 100.0 * ratio, E_STAR, HertzMethod::HamrockBrewe).patch(60.0);
-            worst_ab = worst_ab.max((hb.a_x / ex.a_x - 1.0).abs()).max((hb.a_y / ex.a_y - 1.0).abs());
+            let ex =
+                HertzContact::new(100.0, 100.0 * ratio, E_STAR, HertzMethod::Exact).patch(60.0);
+            let hb = HertzContact::new(100.0, 100.0 * ratio, E_STAR, HertzMethod::HamrockBrewe)
+                .patch(60.0);
+            worst_ab = worst_ab
+                .max((hb.a_x / ex.a_x - 1.0).abs())
+                .max((hb.a_y / ex.a_y - 1.0).abs());
             worst_p = worst_p.max((hb.p0 / ex.p0 - 1.0).abs());
             worst_d = worst_d.max((hb.delta / ex.delta - 1.0).abs());
         }
-        eprintln!("Hamrock–Brewe worst errors: axes {worst_ab:.4}, p0 {worst_p:.4}, δ {worst_d:.4}");
+        eprintln!(
+            "Hamrock–Brewe worst errors: axes {worst_ab:.4}, p0 {worst_p:.4}, δ {worst_d:.4}"
+        );
         assert!(worst_ab < 0.045, "axes {worst_ab}");
         assert!(worst_p < 0.025, "p0 {worst_p}");
         assert!(worst_d < 0.06, "δ {worst_d}");

@@ -87,12 +87,20 @@ pub fn boussinesq(x: f64, y: f64, z: f64, nu: f64) -> Stress {
     let a = 1.0 / (rho * (rho + z));
     // z/(ρ³ r²) is singular only if the load is exactly above the point; guard by its limit.
     let (zx, zy, zxy) = if r2 > 1e-300 {
-        (z * x * x / (rho3 * r2), z * y * y / (rho3 * r2), z * x * y / (rho3 * r2))
+        (
+            z * x * x / (rho3 * r2),
+            z * y * y / (rho3 * r2),
+            z * x * y / (rho3 * r2),
+        )
     } else {
         (0.5 / z, 0.5 / z, 0.0)
     };
     let (ux, uy, uxy) = if r2 > 1e-300 {
-        ((x * x - y * y) / r2 * a, (y * y - x * x) / r2 * a, 2.0 * x * y / r2 * a)
+        (
+            (x * x - y * y) / r2 * a,
+            (y * y - x * x) / r2 * a,
+            2.0 * x * y / r2 * a,
+        )
     } else {
         (0.0, 0.0, 0.0)
     };
@@ -119,15 +127,22 @@ pub fn cerruti(x: f64, y: f64, z: f64, nu: f64) -> Stress {
     let c = 1.0 / (2.0 * PI);
     let m = 1.0 - 2.0 * nu;
     Stress {
-        xx: c * (-3.0 * x * x * x / rho5
-            + m * (x / rho3 - 3.0 * x / (rho * rz2) + x * x * x / (rho3 * rz2)
-                + 2.0 * x * x * x / (rho2 * rz3))),
-        yy: c * (-3.0 * x * y * y / rho5
-            + m * (x / rho3 - x / (rho * rz2) + x * y * y / (rho3 * rz2)
-                + 2.0 * x * y * y / (rho2 * rz3))),
+        xx: c
+            * (-3.0 * x * x * x / rho5
+                + m * (x / rho3 - 3.0 * x / (rho * rz2)
+                    + x * x * x / (rho3 * rz2)
+                    + 2.0 * x * x * x / (rho2 * rz3))),
+        yy: c
+            * (-3.0 * x * y * y / rho5
+                + m * (x / rho3 - x / (rho * rz2)
+                    + x * y * y / (rho3 * rz2)
+                    + 2.0 * x * y * y / (rho2 * rz3))),
         zz: -3.0 * c * x * z * z / rho5,
-        xy: c * (-3.0 * x * x * y / rho5
-            + m * (-y / (rho * rz2) + x * x * y / (rho3 * rz2) + 2.0 * x * x * y / (rho2 * rz3))),
+        xy: c
+            * (-3.0 * x * x * y / rho5
+                + m * (-y / (rho * rz2)
+                    + x * x * y / (rho3 * rz2)
+                    + 2.0 * x * x * y / (rho2 * rz3))),
         xz: -3.0 * c * x * x * z / rho5,
         yz: -3.0 * c * x * y * z / rho5,
     }
@@ -146,9 +161,21 @@ mod tests {
             b[i] -= h;
             let (sa, sb) = (f(a[0], a[1], a[2], 0.3), f(b[0], b[1], b[2], 0.3));
             [
-                [(sa.xx - sb.xx) / (2.0 * h), (sa.xy - sb.xy) / (2.0 * h), (sa.xz - sb.xz) / (2.0 * h)],
-                [(sa.xy - sb.xy) / (2.0 * h), (sa.yy - sb.yy) / (2.0 * h), (sa.yz - sb.yz) / (2.0 * h)],
-                [(sa.xz - sb.xz) / (2.0 * h), (sa.yz - sb.yz) / (2.0 * h), (sa.zz - sb.zz) / (2.0 * h)],
+                [
+                    (sa.xx - sb.xx) / (2.0 * h),
+                    (sa.xy - sb.xy) / (2.0 * h),
+                    (sa.xz - sb.xz) / (2.0 * h),
+                ],
+                [
+                    (sa.xy - sb.xy) / (2.0 * h),
+                    (sa.yy - sb.yy) / (2.0 * h),
+                    (sa.yz - sb.yz) / (2.0 * h),
+                ],
+                [
+                    (sa.xz - sb.xz) / (2.0 * h),
+                    (sa.yz - sb.yz) / (2.0 * h),
+                    (sa.zz - sb.zz) / (2.0 * h),
+                ],
             ]
         };
         let (dx, dy, dz) = (d(0), d(1), d(2));
@@ -158,8 +185,16 @@ mod tests {
 
     #[test]
     fn both_kernels_are_in_equilibrium_inside_the_body() {
-        for p in [[0.3, -0.2, 0.5], [-0.7, 0.4, 0.2], [0.05, 0.9, 1.1], [1.2, 0.0, 0.3]] {
-            for (name, f) in [("boussinesq", boussinesq as fn(_, _, _, _) -> _), ("cerruti", cerruti)] {
+        for p in [
+            [0.3, -0.2, 0.5],
+            [-0.7, 0.4, 0.2],
+            [0.05, 0.9, 1.1],
+            [1.2, 0.0, 0.3],
+        ] {
+            for (name, f) in [
+                ("boussinesq", boussinesq as fn(_, _, _, _) -> _),
+                ("cerruti", cerruti),
+            ] {
                 let s = f(p[0], p[1], p[2], 0.3);
                 let scale = s.xx.abs().max(s.zz.abs()).max(s.xz.abs()) / 0.5;
                 for (i, r) in div(f, p).iter().enumerate() {
@@ -173,7 +208,10 @@ mod tests {
     fn surface_away_from_the_load_is_traction_free() {
         for (x, y) in [(0.4, 0.1), (-0.3, 0.8)] {
             for s in [boussinesq(x, y, 1e-9, 0.3), cerruti(x, y, 1e-9, 0.3)] {
-                assert!(s.zz.abs() < 1e-7 && s.xz.abs() < 1e-7 && s.yz.abs() < 1e-7, "{s:?}");
+                assert!(
+                    s.zz.abs() < 1e-7 && s.xz.abs() < 1e-7 && s.yz.abs() < 1e-7,
+                    "{s:?}"
+                );
             }
         }
     }
@@ -213,7 +251,9 @@ mod tests {
             yz: 0.0,
         };
         let p = t.principal();
-        assert!((p[0] - 3.0).abs() < 1e-12 && (p[1] - 1.0).abs() < 1e-12 && (p[2] + 2.0).abs() < 1e-12);
+        assert!(
+            (p[0] - 3.0).abs() < 1e-12 && (p[1] - 1.0).abs() < 1e-12 && (p[2] + 2.0).abs() < 1e-12
+        );
         assert!((t.tresca() - 2.5).abs() < 1e-12);
     }
 }

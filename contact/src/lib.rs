@@ -16,7 +16,7 @@ pub mod traction;
 
 pub use geometry::{BallOnWheel, RimProfile};
 pub use hertz::{HertzContact, HertzMethod, Patch};
-pub use material::{ContactModuli, Material};
 pub use limits::{allowable_normal_force, spin_coefficient, transmissible_torque};
+pub use material::{ContactModuli, Material};
 pub use stress::MaxShear;
 pub use traction::{BristleState, ContactKinematics, CreepCoefficients, Traction, TractionLaw};

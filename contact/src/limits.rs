@@ -47,7 +47,12 @@ mod tests {
     #[test]
     fn allowable_force_puts_the_shear_exactly_at_the_limit() {
         let e_star = 208e9 / 1.82;
-        let h = HertzContact::new(1.0 / 0.019 + 100.0, 1.0 / 0.019 + 100.0, e_star, HertzMethod::Exact);
+        let h = HertzContact::new(
+            1.0 / 0.019 + 100.0,
+            1.0 / 0.019 + 100.0,
+            e_star,
+            HertzMethod::Exact,
+        );
         let s = MaxShear::search(1.0, 1.0, 0.3, 0.1);
         let f = allowable_normal_force(&h, &s, 700e6, 1.2);
         let tau = s.tau_over_p0 * h.patch(f).p0;

@@ -165,7 +165,11 @@ impl MaxShear {
         let (nx, nz) = if mu == 0.0 { (1, 40) } else { (21, 40) };
         let mut best = (0.0, zmin, f64::NEG_INFINITY);
         for i in 0..nx {
-            let x = if nx == 1 { 0.0 } else { -1.0 + 2.0 * i as f64 / (nx - 1) as f64 };
+            let x = if nx == 1 {
+                0.0
+            } else {
+                -1.0 + 2.0 * i as f64 / (nx - 1) as f64
+            };
             for k in 0..nz {
                 let z = zmin + (zmax - zmin) * k as f64 / (nz - 1) as f64;
                 let t = tau(x, z);

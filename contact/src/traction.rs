@@ -149,7 +149,10 @@ impl TractionLaw {
         let g = self.moduli.g_combined;
         let kt = self.tangential_stiffness(patch);
         let kth = self.torsional_stiffness(patch);
-        let lam = [g * c * c * self.creep.c11 / kt, g * c * c * self.creep.c22 / kt];
+        let lam = [
+            g * c * c * self.creep.c11 / kt,
+            g * c * c * self.creep.c22 / kt,
+        ];
         let lam_s = g * c.powi(4) * self.creep.c33 / kth;
         let v_roll = kin.rolling_speed.max(0.0);
         let old = *state;
@@ -231,7 +234,11 @@ mod tests {
         }
         let c = patch.c();
         let want = -law.moduli.g_combined * c * c * law.creep.c11 * xi;
-        assert!((t.force[0] / want - 1.0).abs() < 1e-6, "{} vs {want}", t.force[0]);
+        assert!(
+            (t.force[0] / want - 1.0).abs() < 1e-6,
+            "{} vs {want}",
+            t.force[0]
+        );
         assert!(!t.sliding);
         // Steady creep: all of the relative velocity is slip, none is elastic.
         assert!((t.slip_speed / (xi * v_roll) - 1.0).abs() < 1e-6);
@@ -275,11 +282,17 @@ mod tests {
             let t = law.step(&mut st, &kin, &patch, dt);
             x += v * dt;
             if kt * x < 0.99 * mu_n {
-                assert!(!t.sliding && (t.force[0] + kt * x).abs() < 1e-9 * mu_n, "spring phase");
+                assert!(
+                    !t.sliding && (t.force[0] + kt * x).abs() < 1e-9 * mu_n,
+                    "spring phase"
+                );
                 saw_stick = true;
             }
             if kt * x > 1.01 * mu_n {
-                assert!(t.sliding && (t.force[0] + mu_n).abs() < 1e-9 * mu_n, "slide phase");
+                assert!(
+                    t.sliding && (t.force[0] + mu_n).abs() < 1e-9 * mu_n,
+                    "slide phase"
+                );
                 assert!((t.slip_speed - v).abs() < 1e-9);
                 saw_slide = true;
             }

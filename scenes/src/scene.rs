@@ -79,6 +79,8 @@ pub struct Scene {
     pub controller: ControllerSpec,
     /// Checks for `nhsim check`.
     pub expect: Vec<Expectation>,
+    /// Material of balls and wheels.
+    pub material: nhsim_contact::Material,
 }
 
 struct Validator<'a> {
@@ -399,6 +401,15 @@ impl Scene {
             });
         }
 
+        let material = raw
+            .material
+            .clone()
+            .unwrap_or_else(nhsim_contact::Material::suj2);
+        material.validate().map_err(|e| {
+            let nhsim_contact::material::MaterialError::Range { field, .. } = &e;
+            v.err(&format!("material.{field}"), e.to_string())
+        })?;
+
         Ok(Scene {
             name: name.into(),
             file: file.into(),
@@ -412,6 +423,7 @@ impl Scene {
             plant: s.plant,
             controller: raw.controller,
             expect,
+            material,
         })
     }
 

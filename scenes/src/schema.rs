@@ -22,6 +22,8 @@ pub struct SceneFile {
     /// Metrics to check with `nhsim check`.
     #[serde(default)]
     pub expect: BTreeMap<String, ExpectSpec>,
+    /// Material of balls and wheels (default SUJ2 bearing steel).
+    pub material: Option<nhsim_contact::Material>,
 }
 
 /// `[manipulator]`.

@@ -1,6 +1,7 @@
 //! The subcommands, and the one way every command runs a scene ([`simulate`]).
 
 pub mod check;
+pub mod contact;
 pub mod run;
 pub mod scenes;
 

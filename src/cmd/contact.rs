@@ -1,0 +1,264 @@
+//! `nhsim contact`: the Hertz analysis of one ball–wheel contact over a range of normal forces.
+
+use crate::cli::ContactArgs;
+use crate::plot;
+use crate::Failure;
+use anyhow::{anyhow, Context};
+use nhsim_contact::{
+    allowable_normal_force, BallOnWheel, ContactModuli, HertzContact, HertzMethod, Material,
+    MaxShear, RimProfile,
+};
+use serde::{Deserialize, Serialize};
+
+/// One row of the table.
+#[derive(Debug, Serialize)]
+pub struct Row {
+    force_n: f64,
+    a_mm: f64,
+    b_mm: f64,
+    p0_mpa: f64,
+    tau_max_mpa: f64,
+    depth_mm: f64,
+    delta_um: f64,
+    stiffness_n_per_um: f64,
+    margin: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Report {
+    rows: Vec<Row>,
+    allowable_force_n: f64,
+    tau_over_p0: f64,
+    material: String,
+    mu: f64,
+    safety_factor: f64,
+}
+
+fn bad(arg: &str, msg: String) -> Failure {
+    Failure::Input(anyhow!("--{arg}: {msg}"))
+}
+
+/// Parses FROM:TO:STEP into the list of forces.
+pub fn parse_forces(s: &str) -> Result<Vec<f64>, Failure> {
+    let parts: Vec<&str> = s.split(':').collect();
+    if parts.len() != 3 {
+        return Err(bad(
+            "force",
+            format!("`{s}` is not FROM:TO:STEP (three numbers [N])"),
+        ));
+    }
+    let num = |p: &str, what: &str| {
+        p.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| bad("force", format!("{what} `{p}` is not a finite number [N]")))
+    };
+    let (from, to, step) = (
+        num(parts[0], "FROM")?,
+        num(parts[1], "TO")?,
+        num(parts[2], "STEP")?,
+    );
+    if from < 0.0 {
+        return Err(bad(
+            "force",
+            format!("FROM = {from} N must be ≥ 0 (allowed [0, ∞))"),
+        ));
+    }
+    if from > to {
+        return Err(bad(
+            "force",
+            format!("FROM = {from} N is greater than TO = {to} N (need FROM ≤ TO)"),
+        ));
+    }
+    if step <= 0.0 {
+        return Err(bad(
+            "force",
+            format!("STEP = {step} N must be > 0 (allowed (0, ∞))"),
+        ));
+    }
+    let n = ((to - from) / step + 1e-9).floor() as usize + 1;
+    if n > 100_000 {
+        return Err(bad(
+            "force",
+            format!("{n} rows is more than the 100000 allowed"),
+        ));
+    }
+    Ok((0..n)
+        .map(|i| from + i as f64 * step)
+        .filter(|f| *f > 0.0)
+        .collect())
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MaterialFile {
+    material: Material,
+}
+
+/// A material by name, or from a TOML file with a `[material]` table.
+pub fn load_material(arg: &str) -> Result<Material, Failure> {
+    if let Some(m) = Material::by_name(arg) {
+        return Ok(m);
+    }
+    let src = std::fs::read_to_string(arg)
+        .with_context(|| {
+            format!("--material: `{arg}` is neither a known material (suj2) nor a readable file")
+        })
+        .map_err(Failure::Input)?;
+    let f: MaterialFile = toml::from_str(&src).map_err(|e| {
+        let (l, c) = e
+            .span()
+            .map(|s| nhsim_scenes::locate::line_col(&src, s.start))
+            .unwrap_or((1, 1));
+        Failure::Input(anyhow!("{arg}:{l}:{c}: {}", e.message().trim()))
+    })?;
+    f.material
+        .validate()
+        .map_err(|e| Failure::Input(anyhow!("{arg}: {e}")))?;
+    Ok(f.material)
+}
+
+/// Runs the analysis and prints it.
+pub fn main(a: ContactArgs) -> Result<(), Failure> {
+    let pos = |name: &str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(bad(name, format!("{v} must be > 0 (allowed (0, ∞)) [m]")))
+        }
+    };
+    let geom = BallOnWheel {
+        ball_radius_m: pos("ball-radius", a.ball_radius)?,
+        wheel_radius_m: pos("wheel-radius", a.wheel_radius)?,
+        rim: if a.flat {
+            RimProfile::Flat
+        } else {
+            RimProfile::Crowned {
+                crown_radius_m: pos("crown-radius", a.crown_radius.unwrap_or(a.wheel_radius))?,
+            }
+        },
+    };
+    if !(a.mu.is_finite() && a.mu >= 0.0) {
+        return Err(bad("mu", format!("{} must be ≥ 0 (allowed [0, ∞))", a.mu)));
+    }
+    if !(a.safety_factor.is_finite() && a.safety_factor > 0.0) {
+        return Err(bad(
+            "safety-factor",
+            format!("{} must be > 0 (allowed (0, ∞))", a.safety_factor),
+        ));
+    }
+    let forces = parse_forces(&a.force)?;
+    let mat = load_material(&a.material)?;
+    let moduli = ContactModuli::new(&mat, &mat);
+    let (kx, ky) = geom.curvatures();
+    let hertz = HertzContact::new(kx, ky, moduli.e_star, HertzMethod::Exact);
+    let unit = hertz.patch(1.0);
+    let shear = MaxShear::search(unit.a_x, unit.a_y, moduli.poisson_ratio, a.mu);
+    let strength = mat.shear_strength_pa;
+    let rows: Vec<Row> = forces
+        .iter()
+        .map(|&f| {
+            let p = hertz.patch(f);
+            let tau = shear.tau_over_p0 * p.p0;
+            Row {
+                force_n: f,
+                a_mm: p.a_x.max(p.a_y) * 1e3,
+                b_mm: p.a_x.min(p.a_y) * 1e3,
+                p0_mpa: p.p0 * 1e-6,
+                tau_max_mpa: tau * 1e-6,
+                depth_mm: shear.depth_over_ax * p.a_x * 1e3,
+                delta_um: p.delta * 1e6,
+                stiffness_n_per_um: p.stiffness * 1e-6,
+                margin: strength / tau,
+            }
+        })
+        .collect();
+    let allowable = allowable_normal_force(&hertz, &shear, strength, a.safety_factor);
+    if let Some(path) = &a.plot {
+        plot::draw_shear_vs_force(
+            path,
+            &rows_xy(&rows),
+            strength,
+            a.safety_factor,
+            allowable,
+            &mat.name,
+            a.mu,
+        )
+        .map_err(Failure::Sim)?;
+    }
+    let report = Report {
+        rows,
+        allowable_force_n: allowable,
+        tau_over_p0: shear.tau_over_p0,
+        material: mat.name.clone(),
+        mu: a.mu,
+        safety_factor: a.safety_factor,
+    };
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).expect("serialises")
+        );
+        return Ok(());
+    }
+    let rim = match geom.rim {
+        RimProfile::Flat => "flat rim".to_string(),
+        RimProfile::Crowned { crown_radius_m } => {
+            format!("crown radius {} mm", crown_radius_m * 1e3)
+        }
+    };
+    println!(
+        "ball {} mm on wheel {} mm ({rim}), {}, μ = {}: τ_max = {:.4} p0{}",
+        geom.ball_radius_m * 1e3,
+        geom.wheel_radius_m * 1e3,
+        mat.name,
+        a.mu,
+        shear.tau_over_p0,
+        if shear.at_surface_limit {
+            " (at the surface: a lower bound)"
+        } else {
+            ""
+        }
+    );
+    println!(
+        "{:>9} {:>8} {:>8} {:>9} {:>11} {:>9} {:>8} {:>11} {:>7}",
+        "F [N]",
+        "a [mm]",
+        "b [mm]",
+        "p0 [MPa]",
+        "τmax [MPa]",
+        "z [mm]",
+        "δ [µm]",
+        "k [N/µm]",
+        "margin"
+    );
+    for r in &report.rows {
+        println!(
+            "{:>9.2} {:>8.4} {:>8.4} {:>9.1} {:>11.1} {:>9.4} {:>8.3} {:>11.2} {:>7.3}",
+            r.force_n,
+            r.a_mm,
+            r.b_mm,
+            r.p0_mpa,
+            r.tau_max_mpa,
+            r.depth_mm,
+            r.delta_um,
+            r.stiffness_n_per_um,
+            r.margin
+        );
+    }
+    println!(
+        "allowable normal force: {:.1} N (τ_max = {:.0} MPa / safety factor {})",
+        allowable,
+        strength * 1e-6,
+        a.safety_factor
+    );
+    if let Some(p) = &a.plot {
+        println!("plot: {}", p.display());
+    }
+    Ok(())
+}
+
+fn rows_xy(rows: &[Row]) -> Vec<(f64, f64)> {
+    rows.iter().map(|r| (r.force_n, r.tau_max_mpa)).collect()
+}

@@ -1,0 +1,109 @@
+//! `nhsim contact` end to end: the JSON contract, the prototype's numbers, and bad input.
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+
+fn contact(args: &[&str]) -> assert_cmd::assert::Assert {
+    Command::cargo_bin("nhsim")
+        .unwrap()
+        .arg("contact")
+        .args(args)
+        .assert()
+}
+
+#[test]
+fn json_rows_carry_the_documented_fields_and_closed_form_values() {
+    let out = contact(&["--force", "50:150:50", "--json"]).success();
+    let v: serde_json::Value = serde_json::from_slice(&out.get_output().stdout).unwrap();
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 3);
+    for k in [
+        "force_n",
+        "a_mm",
+        "b_mm",
+        "p0_mpa",
+        "tau_max_mpa",
+        "depth_mm",
+        "delta_um",
+        "stiffness_n_per_um",
+        "margin",
+    ] {
+        assert!(rows[0].get(k).is_some(), "row lacks {k}");
+    }
+    // Circular Hertz closed form at 100 N: R* = 1/(1/19 + 1/10) mm, E* = 208 GPa/(2·0.91).
+    let r_star: f64 = 1.0 / (1.0 / 0.019 + 1.0 / 0.010);
+    let e_star: f64 = 208e9 / 1.82;
+    let a = (3.0 * 100.0 * r_star / (4.0 * e_star)).cbrt();
+    let p0 = 3.0 * 100.0 / (2.0 * std::f64::consts::PI * a * a);
+    let row = &rows[1];
+    assert!((row["a_mm"].as_f64().unwrap() / (a * 1e3) - 1.0).abs() < 1e-9);
+    assert!((row["p0_mpa"].as_f64().unwrap() / (p0 * 1e-6) - 1.0).abs() < 1e-9);
+    // τ_max ≈ 0.31 p₀ (+≈1 % for μ = 0.1), margin = strength/τ_max.
+    let tau = row["tau_max_mpa"].as_f64().unwrap();
+    assert!((tau / (p0 * 1e-6) - 0.312).abs() < 0.004);
+    assert!((row["margin"].as_f64().unwrap() - 700.0 / tau).abs() < 1e-9);
+    // The paper: "conservatively up to 120 N" — the limit at safety factor 1 is above that.
+    let allow = v["allowable_force_n"].as_f64().unwrap();
+    assert!(allow > 120.0 && allow < 250.0, "allowable {allow} N");
+}
+
+#[test]
+fn plot_writes_a_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("fig6.png");
+    contact(&["--plot", p.to_str().unwrap()]).success();
+    assert_eq!(&std::fs::read(&p).unwrap()[1..4], b"PNG");
+}
+
+#[test]
+fn negative_radius_is_rejected_naming_the_argument() {
+    contact(&["--ball-radius", "-0.01"])
+        .code(2)
+        .stderr(predicate::str::contains("--ball-radius").and(predicate::str::contains("(0, ∞)")));
+}
+
+#[test]
+fn zero_wheel_radius_is_rejected() {
+    contact(&["--wheel-radius", "0"])
+        .code(2)
+        .stderr(predicate::str::contains("--wheel-radius"));
+}
+
+#[test]
+fn negative_friction_is_rejected() {
+    contact(&["--mu", "-0.1"])
+        .code(2)
+        .stderr(predicate::str::contains("--mu").and(predicate::str::contains("[0, ∞)")));
+}
+
+#[test]
+fn negative_force_is_rejected() {
+    contact(&["--force", "-10:100:10"])
+        .code(2)
+        .stderr(predicate::str::contains("--force").and(predicate::str::contains("≥ 0")));
+}
+
+#[test]
+fn reversed_force_range_is_rejected() {
+    contact(&["--force", "100:10:10"])
+        .code(2)
+        .stderr(predicate::str::contains(
+            "FROM = 100 N is greater than TO = 10 N",
+        ));
+}
+
+#[test]
+fn poisson_ratio_outside_its_range_is_rejected() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("m.toml");
+    std::fs::write(
+        &f,
+        "[material]\nname = \"odd\"\nyoungs_modulus_pa = 2e11\npoisson_ratio = 0.7\ndensity_kg_m3 = 7800\nshear_strength_pa = 7e8\n",
+    )
+    .unwrap();
+    contact(&["--material", f.to_str().unwrap()])
+        .code(2)
+        .stderr(
+            predicate::str::contains("poisson_ratio").and(predicate::str::contains("(-1, 0.5)")),
+        );
+}
