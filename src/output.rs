@@ -6,21 +6,29 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-/// Streams `t,theta1,…,theta{n−1},phi,u1,u2` rows (s, rad, rad/s) to a CSV file as the run goes.
+/// Streams `t,theta1,…,theta{n−1},phi,u1,u2[,plant columns…]` rows (s, rad, rad/s, then the
+/// plant's own units) to a CSV file as the run goes, at most one row per `interval_s` of
+/// simulated time (0: every step; the first and last frames are always written).
 pub struct TraceWriter {
     out: BufWriter<File>,
     header_done: bool,
     path: PathBuf,
+    extra: Vec<String>,
+    interval_s: f64,
+    next_t: f64,
 }
 
 impl TraceWriter {
     /// Creates (truncates) `path`.
-    pub fn create(path: &Path) -> Result<Self> {
+    pub fn create(path: &Path, interval_s: f64) -> Result<Self> {
         let f = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
         Ok(Self {
             out: BufWriter::with_capacity(1 << 16, f),
             header_done: false,
             path: path.to_path_buf(),
+            extra: Vec::new(),
+            interval_s,
+            next_t: f64::NEG_INFINITY,
         })
     }
 
@@ -33,7 +41,16 @@ impl TraceWriter {
 }
 
 impl Observer for TraceWriter {
+    fn start(&mut self, extra: &[String]) -> Result<(), String> {
+        self.extra = extra.to_vec();
+        Ok(())
+    }
+
     fn observe(&mut self, f: &Frame) -> Result<(), String> {
+        if f.t < self.next_t - 1e-12 && !f.last {
+            return Ok(());
+        }
+        self.next_t = f.t + self.interval_s;
         let w = &mut self.out;
         let res = (|| -> std::io::Result<()> {
             if !self.header_done {
@@ -41,14 +58,22 @@ impl Observer for TraceWriter {
                 for i in 1..=f.y.joints() {
                     write!(w, ",theta{i}")?;
                 }
-                writeln!(w, ",phi,u1,u2")?;
+                write!(w, ",phi,u1,u2")?;
+                for c in &self.extra {
+                    write!(w, ",{c}")?;
+                }
+                writeln!(w)?;
                 self.header_done = true;
             }
             write!(w, "{}", f.t)?;
             for th in f.y.theta() {
                 write!(w, ",{th}")?;
             }
-            writeln!(w, ",{},{},{}", f.y.phi, f.u.u1, f.u.u2)
+            write!(w, ",{},{},{}", f.y.phi, f.u.u1, f.u.u2)?;
+            for x in f.extra {
+                write!(w, ",{x}")?;
+            }
+            writeln!(w)
         })();
         res.map_err(|e| format!("writing {}: {e}", self.path.display()))
     }

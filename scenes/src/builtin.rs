@@ -5,6 +5,7 @@ use crate::scene::{Scene, MAX_SCENE_BYTES};
 
 /// (name, source) of every shipped scene.
 pub const BUILTIN: &[(&str, &str)] = &[
+    ("gear/rig", include_str!("../builtin/gear/rig.toml")),
     ("paper/sim1", include_str!("../builtin/paper/sim1.toml")),
     ("paper/expA", include_str!("../builtin/paper/expA.toml")),
     (

@@ -5,6 +5,7 @@
 //! ([`builtin`]).
 
 pub mod builtin;
+mod dynamic;
 pub mod error;
 pub mod locate;
 pub mod scene;
@@ -12,4 +13,4 @@ pub mod schema;
 
 pub use builtin::{load, BUILTIN};
 pub use error::SceneError;
-pub use scene::{Check, Expectation, Scene};
+pub use scene::{ArmSetup, Check, Expectation, Scene};

@@ -5,6 +5,7 @@ use crate::error::SceneError;
 use crate::locate::{line_col, SourceMap};
 use crate::schema::*;
 use nhsim_sim::chained::ChainedForm;
+use nhsim_sim::dynamic::params::DynamicParams;
 use nhsim_sim::kinematics::{GearConstants, GearTrain};
 use nhsim_sim::metrics::RunSummary;
 use nhsim_sim::polynomial::PolynomialSteering;
@@ -52,6 +53,21 @@ pub struct Expectation {
     pub check: Check,
 }
 
+/// The manipulator of a scene: model, start, goal and control law.
+#[derive(Debug, Clone)]
+pub struct ArmSetup {
+    /// Gear constants k₂…kₙ.
+    pub gears: GearConstants,
+    /// The gear train, when the scene gave one.
+    pub gear_train: Option<GearTrain>,
+    /// θ(0), φ(0) [rad].
+    pub initial: Configuration,
+    /// θ_d, φ_d [rad].
+    pub target: Configuration,
+    /// The control law (validated).
+    pub controller: ControllerSpec,
+}
+
 /// A scene ready to run.
 #[derive(Debug, Clone)]
 pub struct Scene {
@@ -61,36 +77,32 @@ pub struct Scene {
     pub file: String,
     /// One-line description.
     pub description: String,
-    /// Gear constants k₂…kₙ.
-    pub gears: GearConstants,
-    /// The gear train, when the scene gave one.
-    pub gear_train: Option<GearTrain>,
-    /// θ(0), φ(0) [rad].
-    pub initial: Configuration,
-    /// θ_d, φ_d [rad].
-    pub target: Configuration,
-    /// Time step [s].
+    /// The arm, or `None` for a rig scene.
+    pub arm: Option<ArmSetup>,
+    /// Time step of the kinematic plant [s].
     pub dt_s: f64,
     /// Run length [s], if fixed by the scene.
     pub duration_s: Option<f64>,
     /// Plant named by the scene.
     pub plant: PlantKind,
-    /// The control law (validated).
-    pub controller: ControllerSpec,
     /// Checks for `nhsim check`.
     pub expect: Vec<Expectation>,
     /// Material of balls and wheels.
     pub material: nhsim_contact::Material,
+    /// The dynamic plant's parameters (the rig's included, when this is a rig scene).
+    pub dynamic: DynamicParams,
+    /// Interval between trace rows on the dynamic plant [s].
+    pub trace_interval_s: f64,
 }
 
-struct Validator<'a> {
+pub(crate) struct Validator<'a> {
     file: &'a str,
     src: &'a str,
     map: SourceMap<'a>,
 }
 
 impl<'a> Validator<'a> {
-    fn err(&self, field: &str, message: impl Into<String>) -> SceneError {
+    pub(crate) fn err(&self, field: &str, message: impl Into<String>) -> SceneError {
         let (line, column) = self
             .map
             .span_of(field)
@@ -105,7 +117,14 @@ impl<'a> Validator<'a> {
     }
 
     /// v finite and in (lo, hi) / [lo, hi] as `closed` says.
-    fn range(&self, field: &str, v: f64, lo: f64, hi: f64, closed: bool) -> Result<(), SceneError> {
+    pub(crate) fn range(
+        &self,
+        field: &str,
+        v: f64,
+        lo: f64,
+        hi: f64,
+        closed: bool,
+    ) -> Result<(), SceneError> {
         let ok = v.is_finite()
             && if closed {
                 v >= lo && v <= hi
@@ -137,7 +156,7 @@ impl<'a> Validator<'a> {
         ))
     }
 
-    fn positive(&self, field: &str, v: f64) -> Result<(), SceneError> {
+    pub(crate) fn positive(&self, field: &str, v: f64) -> Result<(), SceneError> {
         self.range(field, v, 0.0, f64::INFINITY, false)
     }
 
@@ -205,8 +224,13 @@ impl Scene {
         Self::validate(name, file, raw, &v)
     }
 
-    fn validate(name: &str, file: &str, raw: SceneFile, v: &Validator) -> Result<Self, SceneError> {
-        let m = &raw.manipulator;
+    fn validate_arm(
+        m: &ManipulatorSpec,
+        target_spec: &TargetSpec,
+        controller: &ControllerSpec,
+        s: &SimulationSpec,
+        v: &Validator,
+    ) -> Result<ArmSetup, SceneError> {
         let joints_allowed = format!("{MIN_JOINTS}..={MAX_JOINTS} joints (n = 3..8)");
         let (gears, gear_train) = match (&m.k, &m.gear_train) {
             (Some(_), Some(_)) => {
@@ -272,34 +296,18 @@ impl Scene {
         let joints = gears.joints();
         v.angles_deg("manipulator.theta0_deg", &m.theta0_deg, joints)?;
         v.range("manipulator.phi0_rad", m.phi0_rad, -1e6, 1e6, true)?;
-        v.angles_deg("target.theta_deg", &raw.target.theta_deg, joints)?;
-        v.range("target.phi_rad", raw.target.phi_rad, -1e6, 1e6, true)?;
+        v.angles_deg("target.theta_deg", &target_spec.theta_deg, joints)?;
+        v.range("target.phi_rad", target_spec.phi_rad, -1e6, 1e6, true)?;
         let rad = |d: &[f64]| d.iter().map(|x| x.to_radians()).collect::<Vec<_>>();
         let initial = Configuration::new(&rad(&m.theta0_deg), m.phi0_rad);
-        let target = Configuration::new(&rad(&raw.target.theta_deg), raw.target.phi_rad);
-
-        let s = &raw.simulation;
-        v.range("simulation.dt_s", s.dt_s, 0.0, 0.1, false)
-            .map_err(|mut e| {
-                e.message += " s";
-                e
-            })?;
-        if let Some(d) = s.duration_s {
-            v.range("simulation.duration_s", d, 0.0, 1e7, false)?;
-            if d < s.dt_s {
-                return Err(v.err(
-                    "simulation.duration_s",
-                    format!("{d} s is shorter than one time step dt_s = {} s", s.dt_s),
-                ));
-            }
-        }
+        let target = Configuration::new(&rad(&target_spec.theta_deg), target_spec.phi_rad);
 
         let n = joints + 1;
-        match &raw.controller {
+        match controller {
             ControllerSpec::Polynomial(p) => {
                 let f = "controller.polynomial";
                 v.range(&format!("{f}.duration_s"), p.duration_s, 0.0, 1e7, false)?;
-                if raw.target.phi_rad == m.phi0_rad {
+                if target_spec.phi_rad == m.phi0_rad {
                     return Err(v.err(
                         "target.phi_rad",
                         "must differ from manipulator.phi0_rad: b₀ = 0 makes M of (34) singular",
@@ -322,7 +330,7 @@ impl Scene {
             ControllerSpec::Pseudolinear(p) => {
                 let f = "controller.pseudolinear";
                 v.range(&format!("{f}.a0_radps"), p.a0_radps, -1e3, 1e3, true)?;
-                let dphi = raw.target.phi_rad - m.phi0_rad;
+                let dphi = target_spec.phi_rad - m.phi0_rad;
                 if p.a0_radps == 0.0 || dphi * p.a0_radps <= 0.0 {
                     return Err(v.err(
                         &format!("{f}.a0_radps"),
@@ -360,11 +368,79 @@ impl Scene {
                 }
             }
         }
+        let _ = s;
+        Ok(ArmSetup {
+            gears,
+            gear_train,
+            initial,
+            target,
+            controller: controller.clone(),
+        })
+    }
 
+    fn validate(name: &str, file: &str, raw: SceneFile, v: &Validator) -> Result<Self, SceneError> {
+        let s = &raw.simulation;
+        v.range("simulation.dt_s", s.dt_s, 0.0, 0.1, false)
+            .map_err(|mut e| {
+                e.message += " s";
+                e
+            })?;
+        if let Some(d) = s.duration_s {
+            v.range("simulation.duration_s", d, 0.0, 1e7, false)?;
+            if d < s.dt_s {
+                return Err(v.err(
+                    "simulation.duration_s",
+                    format!("{d} s is shorter than one time step dt_s = {} s", s.dt_s),
+                ));
+            }
+        }
+        let arm = match (&raw.rig, &raw.manipulator, &raw.target, &raw.controller) {
+            (Some(_), None, None, None) => None,
+            (Some(_), _, _, _) => {
+                return Err(v.err(
+                    "rig",
+                    "a [rig] scene has no [manipulator], [target] or [controller]",
+                ))
+            }
+            (None, Some(m), Some(t), Some(c)) => Some(Self::validate_arm(m, t, c, s, v)?),
+            (None, m, t, _) => {
+                let missing = if m.is_none() {
+                    "manipulator"
+                } else if t.is_none() {
+                    "target"
+                } else {
+                    "controller"
+                };
+                return Err(v.err(
+                    missing,
+                    format!("missing table `[{missing}]` (needed unless the scene is a [rig])"),
+                ));
+            }
+        };
+        let material = raw
+            .material
+            .clone()
+            .unwrap_or_else(nhsim_contact::Material::suj2);
+        material.validate().map_err(|e| {
+            let nhsim_contact::material::MaterialError::Range { field, .. } = &e;
+            v.err(&format!("material.{field}"), e.to_string())
+        })?;
+        let (dynamic, trace_interval_s) =
+            crate::dynamic::validate(&raw.dynamic, raw.rig.as_ref(), arm.as_ref(), &material, v)?;
+        let plant = match (raw.rig.is_some(), s.plant) {
+            (true, Some(PlantKind::Kinematic)) => {
+                return Err(v.err(
+                    "simulation.plant",
+                    "a [rig] scene runs on the dynamic plant only (allowed: \"dynamic\")",
+                ))
+            }
+            (true, _) => PlantKind::Dynamic,
+            (false, p) => p.unwrap_or_default(),
+        };
         let mut expect = Vec::new();
         for (metric, e) in &raw.expect {
             let f = format!("expect.{metric}");
-            let base = metric.split('[').next().unwrap_or("");
+            let base = metric.split(['[', '.']).next().unwrap_or("");
             if !RunSummary::METRICS.contains(&base) {
                 return Err(v.err(
                     &f,
@@ -414,23 +490,29 @@ impl Scene {
             name: name.into(),
             file: file.into(),
             description: raw.description,
-            gears,
-            gear_train,
-            initial,
-            target,
+            arm,
             dt_s: s.dt_s,
-            duration_s: s.duration_s,
-            plant: s.plant,
-            controller: raw.controller,
+            duration_s: raw.rig.as_ref().map(|r| r.duration_s).or(s.duration_s),
+            plant,
             expect,
             material,
+            dynamic,
+            trace_interval_s,
         })
     }
 
-    /// Builds the scene's control law.
+    /// Builds the scene's control law (the rig's drive for a rig scene).
     pub fn build_controller(&self) -> Result<Box<dyn Controller + Send>, ControlError> {
-        let form = ChainedForm::new(self.gears);
-        Ok(match &self.controller {
+        let Some(arm) = &self.arm else {
+            let r = self.dynamic.rig.expect("a scene without an arm is a rig");
+            return Ok(Box::new(nhsim_sim::dynamic::rig::RigDrive {
+                input_speed_radps: r.input_speed_radps,
+                ramp_s: r.ramp_s,
+                duration_s: self.duration_s.unwrap_or(0.0),
+            }));
+        };
+        let form = ChainedForm::new(arm.gears);
+        Ok(match &arm.controller {
             ControllerSpec::Polynomial(p) => {
                 let scaling = p.time_scaling.as_ref().map(|t| match t.mode {
                     ScalingMode::Uniform => TimeScaling::Uniform {
@@ -442,14 +524,14 @@ impl Scene {
                 });
                 Box::new(PolynomialSteering::new(
                     form,
-                    self.target,
+                    arm.target,
                     p.duration_s,
                     scaling,
                 )?)
             }
             ControllerSpec::Sordalen(p) => Box::new(Sordalen::new(
                 form,
-                &self.target,
+                &arm.target,
                 SordalenGains {
                     lambda: p.lambda.clone(),
                     kappa: p.kappa,
@@ -464,14 +546,14 @@ impl Scene {
                         let q = nalgebra::DMatrix::from_diagonal(&nalgebra::DVector::from_vec(
                             l.q_diag.clone(),
                         ));
-                        lqr_gains(self.gears.dim(), p.a0_radps, &q, l.r)
+                        lqr_gains(arm.gears.dim(), p.a0_radps, &q, l.r)
                             .map_err(|e| ControlError::Plan(e.to_string()))?
                     }
                     (None, None) => {
                         return Err(ControlError::Plan("needs `gains` or `lqr`".into()))
                     }
                 };
-                Box::new(Pseudolinear::new(form, &self.target, p.a0_radps, &gains)?)
+                Box::new(Pseudolinear::new(form, &arm.target, p.a0_radps, &gains)?)
             }
         })
     }

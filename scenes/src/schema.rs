@@ -10,15 +10,20 @@ use std::collections::BTreeMap;
 pub struct SceneFile {
     /// One line saying what the scene is.
     pub description: String,
-    /// The manipulator and its initial state.
-    pub manipulator: ManipulatorSpec,
-    /// Where to steer it.
-    pub target: TargetSpec,
+    /// The manipulator and its initial state (not for a `[rig]` scene).
+    pub manipulator: Option<ManipulatorSpec>,
+    /// Where to steer it (not for a `[rig]` scene).
+    pub target: Option<TargetSpec>,
     /// Time step, run length, plant.
     #[serde(default)]
     pub simulation: SimulationSpec,
-    /// The control law: exactly one of the sub-tables.
-    pub controller: ControllerSpec,
+    /// The control law: exactly one of the sub-tables (not for a `[rig]` scene).
+    pub controller: Option<ControllerSpec>,
+    /// The one-gear test rig instead of an arm (dynamic plant only).
+    pub rig: Option<RigSpec>,
+    /// Parameters of the dynamic plant (defaults: the paper's prototype).
+    #[serde(default)]
+    pub dynamic: DynamicSpec,
     /// Metrics to check with `nhsim check`.
     #[serde(default)]
     pub expect: BTreeMap<String, ExpectSpec>,
@@ -96,9 +101,8 @@ pub struct SimulationSpec {
     pub dt_s: f64,
     /// Run length [s]; absent: the controller's horizon (the planned, possibly time-scaled, T).
     pub duration_s: Option<f64>,
-    /// Plant (default kinematic).
-    #[serde(default)]
-    pub plant: PlantKind,
+    /// Plant (default kinematic; a rig scene is always dynamic).
+    pub plant: Option<PlantKind>,
 }
 
 fn default_dt() -> f64 {
@@ -110,7 +114,7 @@ impl Default for SimulationSpec {
         Self {
             dt_s: default_dt(),
             duration_s: None,
-            plant: PlantKind::default(),
+            plant: None,
         }
     }
 }
@@ -205,4 +209,82 @@ pub struct ExpectSpec {
     pub max: Option<f64>,
     /// Lower bound.
     pub min: Option<f64>,
+}
+
+/// `[rig]`: one gear on a fixed frame.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigSpec {
+    /// Fixed angle α between IW and OW₁ [deg].
+    pub alpha_deg: f64,
+    /// Input-wheel speed ρ [rad/s]; its sign is the direction of rotation.
+    pub input_speed_radps: f64,
+    /// Load torque on OW₁ against its rotation [N·m].
+    #[serde(default)]
+    pub load_torque_n_m: f64,
+    /// Ramp-up time of ρ [s].
+    #[serde(default = "default_ramp")]
+    pub ramp_s: f64,
+    /// Run length [s].
+    pub duration_s: f64,
+}
+
+fn default_ramp() -> f64 {
+    0.02
+}
+
+/// `[dynamic]`: the rigid-body plant. Every key is optional; defaults are the prototype's.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DynamicSpec {
+    /// Time step [s] (default 1e-5: physical SUJ2 stiffness).
+    pub dt_s: Option<f64>,
+    /// Controller period [s] (default 1e-3).
+    pub control_period_s: Option<f64>,
+    /// Interval between trace rows [s] (default 1e-3).
+    pub trace_interval_s: Option<f64>,
+    /// Gravity along −z [m/s²] (default 9.81).
+    pub gravity_mps2: Option<f64>,
+    /// Ball radius [m] (default 0.019).
+    pub ball_radius_m: Option<f64>,
+    /// Wheel radius [m] (default 0.010).
+    pub wheel_radius_m: Option<f64>,
+    /// Crown radius of the rims [m] (default: the wheel radius).
+    pub crown_radius_m: Option<f64>,
+    /// Flat (cylindrical) rims instead of crowned ones.
+    #[serde(default)]
+    pub flat_rim: bool,
+    /// Wheel width [m] (default 0.006).
+    pub wheel_width_m: Option<f64>,
+    /// Cantilever spring stiffness [N/m] (default 1e5).
+    pub spring_stiffness_n_per_m: Option<f64>,
+    /// Spring preload F = k δ_spacer [N] (give this or `spacer_mm`; default 50).
+    pub preload_n: Option<f64>,
+    /// Spacer thickness δ [mm].
+    pub spacer_mm: Option<f64>,
+    /// Friction coefficient μ (default 0.1).
+    pub mu: Option<f64>,
+    /// Shaft torsional stiffness [N·m/rad] (default 20).
+    pub shaft_stiffness_n_m_per_rad: Option<f64>,
+    /// Shaft damping [N·m·s/rad] (default 2e-3).
+    pub shaft_damping_n_m_s_per_rad: Option<f64>,
+    /// Shaft backlash [deg] (default 0).
+    pub backlash_deg: Option<f64>,
+    /// Link length [m] (default 0.12).
+    pub link_length_m: Option<f64>,
+    /// Link mass [kg] (default 0.3).
+    pub link_mass_kg: Option<f64>,
+    /// Motor torque limit [N·m] (default 2).
+    pub motor_torque_limit_n_m: Option<f64>,
+    /// Motor speed limit [rad/s] (default 10).
+    pub motor_speed_limit_radps: Option<f64>,
+    /// Encoder resolution [rad/count] (default ideal).
+    pub encoder_resolution_rad: Option<f64>,
+    /// Encoder noise standard deviation [rad] (default 0).
+    pub encoder_noise_rad: Option<f64>,
+    /// Safety factor on the shear strength (default 1).
+    pub safety_factor: Option<f64>,
+    /// Allow a preload above the allowable normal force (default false: it is an error).
+    #[serde(default)]
+    pub allow_overload: bool,
 }

@@ -21,12 +21,15 @@ pub struct Configuration {
 impl Configuration {
     /// A configuration from joint angles [rad] and φ [rad].
     ///
+    /// (One joint is allowed for the one-gear test rig; the chained form needs
+    /// [`MIN_JOINTS`], which [`crate::kinematics::GearConstants`] enforces.)
+    ///
     /// # Panics
-    /// If the number of joints is outside `MIN_JOINTS..=MAX_JOINTS`; callers validate first.
+    /// If the number of joints is outside `1..=MAX_JOINTS`; callers validate first.
     pub fn new(theta: &[f64], phi: f64) -> Self {
         assert!(
-            (MIN_JOINTS..=MAX_JOINTS).contains(&theta.len()),
-            "joint count {} outside {MIN_JOINTS}..={MAX_JOINTS}",
+            (1..=MAX_JOINTS).contains(&theta.len()),
+            "joint count {} outside 1..={MAX_JOINTS}",
             theta.len()
         );
         let mut t = [0.0; MAX_JOINTS];

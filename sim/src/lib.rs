@@ -21,6 +21,7 @@
 pub mod chained;
 pub mod config;
 pub mod controller;
+pub mod dynamic;
 pub mod jet;
 pub mod kinematic_plant;
 pub mod kinematics;

@@ -79,10 +79,15 @@ pub struct RunSummary {
     pub time_scale_factor: Option<f64>,
     /// Wall-clock time of the run loop [s].
     pub wall_s: f64,
+    /// Simulated seconds per wall-clock second.
+    pub real_time_factor: f64,
+    /// Contacts, motors and limits (dynamic plant only).
+    pub dynamic: Option<crate::dynamic::stats::DynamicReport>,
 }
 
 impl RunSummary {
-    /// Names an `[expect]` entry may check (array metrics take an index: `final_theta_deg[0]`).
+    /// Names an `[expect]` entry may check (array metrics take an index: `final_theta_deg[0]`;
+    /// `dynamic` takes a dotted path: `dynamic.rig.ratio_error`, `dynamic.shear_exceeded`).
     pub const METRICS: &'static [&'static str] = &[
         "duration_s",
         "steps",
@@ -94,5 +99,7 @@ impl RunSummary {
         "max_abs_u2",
         "max_abs_theta_deg",
         "time_scale_factor",
+        "real_time_factor",
+        "dynamic",
     ];
 }

@@ -3,6 +3,7 @@
 
 use crate::config::{Command, Configuration};
 use crate::controller::Controller;
+use crate::dynamic::stats::DynamicReport;
 use crate::SimError;
 
 /// A model of the manipulator that can be stepped under a controller.
@@ -19,4 +20,19 @@ pub trait Plant {
     /// Advances the plant by `dt` [s] under `controller`. The plant decides when to ask the
     /// controller for a command inside the step; it returns the command applied at the start.
     fn step(&mut self, dt: f64, controller: &dyn Controller) -> Result<Command, SimError>;
+
+    /// Names of plant-specific trace columns (after `t, θ…, φ, u1, u2`).
+    fn trace_columns(&self) -> Vec<String> {
+        Vec::new()
+    }
+
+    /// Values of [`Plant::trace_columns`] for the last step.
+    fn trace_values(&self) -> &[f64] {
+        &[]
+    }
+
+    /// Contact, motor and limit statistics, for plants that have them.
+    fn dynamic_report(&self) -> Option<DynamicReport> {
+        None
+    }
 }

@@ -19,11 +19,20 @@ pub struct Frame<'a> {
     pub y: &'a Configuration,
     /// Command at this instant.
     pub u: Command,
+    /// Plant-specific values (see [`Plant::trace_columns`]).
+    pub extra: &'a [f64],
+    /// The final frame of the run.
+    pub last: bool,
 }
 
 /// Something that watches a run: a trace writer, metrics, a viewer.
 pub trait Observer {
-    /// Called at the start and after every step. An error stops the run.
+    /// Called once before the run with the names of the plant's extra columns.
+    fn start(&mut self, _extra_columns: &[String]) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// Called after every step and once at the end (`last`). An error stops the run.
     fn observe(&mut self, frame: &Frame) -> Result<(), String>;
 }
 
@@ -80,8 +89,11 @@ pub fn run(
     }
     let t_end = t0 + duration;
     let steps = ((duration / spec.dt) - 1e-9).ceil().max(1.0) as usize;
-    let mut report = |step: usize, t: f64, y: &Configuration, u: Command| {
-        let frame = Frame { step, t, y, u };
+    let columns = plant.trace_columns();
+    for o in observers.iter_mut() {
+        o.start(&columns).map_err(SimError::Observer)?;
+    }
+    let report = |observers: &mut [&mut dyn Observer], frame: Frame| {
         for o in observers.iter_mut() {
             o.observe(&frame).map_err(SimError::Observer)?;
         }
@@ -99,7 +111,15 @@ pub fn run(
             spec.dt
         };
         let u = plant.step(h, controller)?;
-        report(step, t, &y, u)?;
+        let frame = Frame {
+            step,
+            t,
+            y: &y,
+            u,
+            extra: plant.trace_values(),
+            last: false,
+        };
+        report(observers, frame)?;
     }
     let t = plant.time();
     let y = plant.encoders();
@@ -109,7 +129,15 @@ pub fn run(
     let u = controller
         .command(t, &y)
         .map_err(|source| SimError::Control { t, source })?;
-    report(steps, t, &y, u)?;
+    let frame = Frame {
+        step: steps,
+        t,
+        y: &y,
+        u,
+        extra: plant.trace_values(),
+        last: true,
+    };
+    report(observers, frame)?;
     Ok(RunOutcome {
         steps,
         duration_s: t - t0,

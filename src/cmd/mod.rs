@@ -9,9 +9,12 @@ use crate::Failure;
 use anyhow::anyhow;
 use nhsim_scenes::schema::PlantKind;
 use nhsim_scenes::Scene;
+use nhsim_sim::dynamic::DynamicPlant;
 use nhsim_sim::kinematic_plant::KinematicPlant;
 use nhsim_sim::metrics::{error_index_deg, RunMetrics, RunSummary};
+use nhsim_sim::plant::Plant;
 use nhsim_sim::run::{run, Observer, RunSpec};
+use nhsim_sim::Configuration;
 use nhsim_sim::SimError;
 
 /// Runs `scene` on `plant`, reporting to `observers`, and summarises it.
@@ -20,18 +23,37 @@ pub fn simulate(
     plant: PlantKind,
     observers: &mut [&mut dyn Observer],
 ) -> Result<RunSummary, Failure> {
-    if plant == PlantKind::Dynamic {
-        return Err(Failure::Input(anyhow!(
-            "the dynamic plant is not yet available in this version of nhsim; run `--plant kinematic`"
-        )));
-    }
+    let input = |e: String| Failure::Input(anyhow!("{}: {e}", scene.file));
     let mut ctrl = scene
         .build_controller()
-        .map_err(|e| Failure::Input(anyhow!("{}: controller: {e}", scene.file)))?;
-    let mut model = KinematicPlant::new(scene.gears, scene.initial);
+        .map_err(|e| input(format!("controller: {e}")))?;
+    let (initial, target) = match &scene.arm {
+        Some(a) => (a.initial, a.target),
+        None => {
+            let alpha = scene.dynamic.rig.map_or(0.0, |r| r.alpha_rad);
+            let x = Configuration::new(&[alpha], 0.0);
+            (x, x)
+        }
+    };
+    let mut model: Box<dyn Plant> = match plant {
+        PlantKind::Kinematic => {
+            let arm = scene
+                .arm
+                .as_ref()
+                .ok_or_else(|| input("a [rig] scene runs on the dynamic plant only".into()))?;
+            Box::new(KinematicPlant::new(arm.gears, initial))
+        }
+        PlantKind::Dynamic => Box::new(
+            DynamicPlant::new(scene.dynamic.clone(), &initial)
+                .map_err(|e| Failure::Sim(anyhow!("{}: {e}", scene.name)))?,
+        ),
+    };
     let mut metrics = RunMetrics::default();
     let spec = RunSpec {
-        dt: scene.dt_s,
+        dt: match plant {
+            PlantKind::Kinematic => scene.dt_s,
+            PlantKind::Dynamic => scene.dynamic.dt_s,
+        },
         duration: scene.duration_s,
     };
     let outcome = {
@@ -40,7 +62,7 @@ pub fn simulate(
         for o in observers.iter_mut() {
             all.push(&mut **o);
         }
-        run(&mut model, ctrl.as_mut(), spec, &mut all)
+        run(model.as_mut(), ctrl.as_mut(), spec, &mut all)
     }
     .map_err(|e: SimError| Failure::Sim(anyhow!("{}: {e}", scene.name)))?;
     let last = metrics
@@ -51,20 +73,22 @@ pub fn simulate(
         scene: scene.name.clone(),
         plant: plant.name().into(),
         controller: ctrl.name().into(),
-        joints: scene.gears.joints(),
+        joints: last.joints(),
         duration_s: outcome.duration_s,
         steps: outcome.steps,
-        dt_s: scene.dt_s,
+        dt_s: spec.dt,
         final_theta_deg: deg(last.theta()),
-        target_theta_deg: deg(scene.target.theta()),
+        target_theta_deg: deg(target.theta()),
         final_phi_rad: last.phi,
-        target_phi_rad: scene.target.phi,
-        error_index_deg: error_index_deg(last.theta(), scene.target.theta()),
+        target_phi_rad: target.phi,
+        error_index_deg: error_index_deg(last.theta(), target.theta()),
         max_abs_u1: metrics.max_abs_u1,
         max_abs_u2: metrics.max_abs_u2,
         max_abs_theta_deg: deg(&metrics.max_abs_theta),
         time_scale_factor: ctrl.time_scale_factor(),
         wall_s: outcome.wall_s,
+        real_time_factor: outcome.duration_s / outcome.wall_s.max(1e-12),
+        dynamic: model.dynamic_report(),
     })
 }
 

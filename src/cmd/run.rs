@@ -31,7 +31,11 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
         .with_context(|| format!("cannot create output directory {}", out.display()))
         .map_err(io)?;
     let trace_path = out.join("trace.csv");
-    let mut trace = TraceWriter::create(&trace_path).map_err(io)?;
+    let interval = match plant {
+        PlantKind::Kinematic => 0.0,
+        PlantKind::Dynamic => scene.trace_interval_s,
+    };
+    let mut trace = TraceWriter::create(&trace_path, interval).map_err(io)?;
     let mut plot = PlotRecorder::default();
     let result = {
         let mut obs: Vec<&mut dyn Observer> = vec![&mut trace];
@@ -107,4 +111,57 @@ pub fn print_human(s: &RunSummary) {
         s.max_abs_u2,
         list(&s.max_abs_theta_deg)
     );
+    if let Some(d) = &s.dynamic {
+        println!(
+            "contacts  preload {:.1} N; peak normal force {:.1} N (allowable {:.1} N); peak τmax {:.0} MPa, min shear margin {:.3} (safety factor {})",
+            d.preload_n,
+            d.max_normal_force_n,
+            d.allowable_normal_force_n,
+            d.max_tau_max_pa * 1e-6,
+            d.min_shear_margin,
+            d.safety_factor
+        );
+        for g in &d.gears {
+            let cells: Vec<String> = g
+                .contacts
+                .iter()
+                .map(|c| {
+                    format!(
+                        "{} {:.1} N, slip {:.2e} m/s ({:.0} % sliding), μ-use {:.2}",
+                        c.name,
+                        c.max_normal_force_n,
+                        c.max_slip_speed_mps,
+                        100.0 * c.slip_fraction,
+                        c.max_traction_ratio
+                    )
+                })
+                .collect();
+            println!("gear {}    {}", g.joint, cells.join("; "));
+        }
+        for m in &d.motors {
+            println!(
+                "motor     {}: max |τ| {:.4} N·m of {:.2} (at limit {:.2} % of steps; speed clamped {:.1} % of commands)",
+                m.name,
+                m.max_abs_torque_n_m,
+                m.torque_limit_n_m,
+                100.0 * m.torque_saturated_fraction,
+                100.0 * m.speed_clamped_fraction
+            );
+        }
+        if let Some(r) = &d.rig {
+            println!(
+                "rig       α = {:.1}°: ω_OW/ρ = {:.6} vs (r_I/r_O)cos α = {:.6} (error {:+.4} %); load {:.4} N·m vs friction limit μNr {:.4} N·m",
+                r.alpha_deg,
+                r.ratio,
+                r.ideal_ratio,
+                100.0 * r.ratio_error,
+                r.load_torque_n_m,
+                r.friction_limit_torque_n_m
+            );
+        }
+        println!(
+            "flags     normal_force_exceeded = {}, shear_exceeded = {}, torque_saturated = {}",
+            d.normal_force_exceeded, d.shear_exceeded, d.torque_saturated
+        );
+    }
 }

@@ -1,0 +1,173 @@
+//! Validation of the `[dynamic]` and `[rig]` tables into the dynamic plant's parameters.
+
+use crate::scene::{ArmSetup, Validator};
+use crate::schema::{DynamicSpec, RigSpec};
+use crate::SceneError;
+use nhsim_contact::{
+    allowable_normal_force, BallOnWheel, ContactModuli, HertzContact, HertzMethod, Material,
+    MaxShear, RimProfile,
+};
+use nhsim_sim::dynamic::params::{DynamicParams, LinkParams, RigParams};
+
+/// The dynamic plant's parameters and the trace interval [s].
+pub(crate) fn validate(
+    d: &DynamicSpec,
+    rig: Option<&RigSpec>,
+    arm: Option<&ArmSetup>,
+    material: &Material,
+    v: &Validator,
+) -> Result<(DynamicParams, f64), SceneError> {
+    let f = |k: &str| format!("dynamic.{k}");
+    let pos = |k: &str, x: Option<f64>, default: f64| -> Result<f64, SceneError> {
+        let x = x.unwrap_or(default);
+        v.positive(&f(k), x)?;
+        Ok(x)
+    };
+    let nonneg = |k: &str, x: Option<f64>, default: f64| -> Result<f64, SceneError> {
+        let x = x.unwrap_or(default);
+        v.range(&f(k), x, 0.0, f64::MAX, true)?;
+        Ok(x)
+    };
+    let k_gears: Vec<f64> = match arm {
+        Some(a) => a.gears.as_slice().to_vec(),
+        None => vec![1.0, 1.0],
+    };
+    let mut p = DynamicParams::prototype_arm(&k_gears, 50.0);
+    if let Some(a) = arm {
+        if let Some(gt) = &a.gear_train {
+            // The plant uses one wheel radius: the radii must give r_I/r_O = 1 at every gear.
+            for (i, (ri, ro)) in gt.r_in_m.iter().zip(&gt.r_out_m).enumerate() {
+                if (ri / ro - 1.0).abs() > 1e-12 {
+                    return Err(v.err(
+                        &format!("manipulator.gear_train.r_out_m[{i}]"),
+                        "the dynamic plant needs r_in = r_out at every gear (set the ratios with eta1/eta2)",
+                    ));
+                }
+            }
+            p.eta1 = gt.eta1.clone();
+            p.eta2 = gt.eta2.clone();
+        }
+    }
+    p.dt_s = pos("dt_s", d.dt_s, 1e-5)?;
+    v.range(&f("dt_s"), p.dt_s, 0.0, 1e-3, false)?;
+    p.control_period_s = pos("control_period_s", d.control_period_s, 1e-3)?;
+    let trace = nonneg("trace_interval_s", d.trace_interval_s, 1e-3)?;
+    p.gravity_mps2 = d.gravity_mps2.unwrap_or(9.81);
+    v.range(&f("gravity_mps2"), p.gravity_mps2, -100.0, 100.0, true)?;
+    let g = &mut p.gear;
+    g.ball_radius_m = pos("ball_radius_m", d.ball_radius_m, 0.019)?;
+    g.wheel_radius_m = pos("wheel_radius_m", d.wheel_radius_m, 0.010)?;
+    g.rim = if d.flat_rim {
+        if d.crown_radius_m.is_some() {
+            return Err(v.err(
+                &f("crown_radius_m"),
+                "give either crown_radius_m or flat_rim = true",
+            ));
+        }
+        RimProfile::Flat
+    } else {
+        RimProfile::Crowned {
+            crown_radius_m: pos("crown_radius_m", d.crown_radius_m, g.wheel_radius_m)?,
+        }
+    };
+    g.wheel_width_m = pos("wheel_width_m", d.wheel_width_m, 0.006)?;
+    g.spring_stiffness_n_per_m = pos("spring_stiffness_n_per_m", d.spring_stiffness_n_per_m, 1e5)?;
+    g.spacer_m = match (d.preload_n, d.spacer_mm) {
+        (Some(_), Some(_)) => {
+            return Err(v.err(&f("spacer_mm"), "give either preload_n or spacer_mm"))
+        }
+        (Some(fp), None) => pos("preload_n", Some(fp), 50.0)? / g.spring_stiffness_n_per_m,
+        (None, Some(s)) => pos("spacer_mm", Some(s), 0.5)? * 1e-3,
+        (None, None) => 50.0 / g.spring_stiffness_n_per_m,
+    };
+    p.contact.material = material.clone();
+    p.contact.mu = nonneg("mu", d.mu, 0.1)?;
+    p.shaft.stiffness_n_m_per_rad = pos(
+        "shaft_stiffness_n_m_per_rad",
+        d.shaft_stiffness_n_m_per_rad,
+        20.0,
+    )?;
+    p.shaft.damping_n_m_s_per_rad = nonneg(
+        "shaft_damping_n_m_s_per_rad",
+        d.shaft_damping_n_m_s_per_rad,
+        2e-3,
+    )?;
+    p.shaft.backlash_rad = nonneg("backlash_deg", d.backlash_deg, 0.0)?.to_radians();
+    let length = pos("link_length_m", d.link_length_m, 0.12)?;
+    let mass = pos("link_mass_kg", d.link_mass_kg, 0.3)?;
+    let link = LinkParams {
+        length_m: length,
+        mass_kg: mass,
+        inertia_kg_m2: mass * length * length / 12.0,
+    };
+    p.links = vec![link; k_gears.len()];
+    let torque = pos("motor_torque_limit_n_m", d.motor_torque_limit_n_m, 2.0)?;
+    let speed = pos("motor_speed_limit_radps", d.motor_speed_limit_radps, 10.0)?;
+    for m in [&mut p.joint_motor, &mut p.wheel_motor] {
+        m.torque_limit_n_m = torque;
+        m.speed_limit_radps = speed;
+    }
+    p.encoders.resolution_rad = nonneg("encoder_resolution_rad", d.encoder_resolution_rad, 0.0)?;
+    p.encoders.noise_rad = nonneg("encoder_noise_rad", d.encoder_noise_rad, 0.0)?;
+    p.safety_factor = pos("safety_factor", d.safety_factor, 1.0)?;
+    if let Some(r) = rig {
+        v.range("rig.alpha_deg", r.alpha_deg, -90.0, 90.0, true)?;
+        v.range(
+            "rig.input_speed_radps",
+            r.input_speed_radps,
+            -1e3,
+            1e3,
+            true,
+        )?;
+        v.range("rig.load_torque_n_m", r.load_torque_n_m, 0.0, 1e3, true)?;
+        v.range("rig.ramp_s", r.ramp_s, 0.0, 1e3, true)?;
+        v.positive("rig.duration_s", r.duration_s)?;
+        if r.input_speed_radps.abs() > speed {
+            return Err(v.err(
+                "rig.input_speed_radps",
+                format!(
+                    "|ρ| = {} rad/s exceeds the motor speed limit {speed} rad/s",
+                    r.input_speed_radps.abs()
+                ),
+            ));
+        }
+        p.links.truncate(1);
+        p.eta1.clear();
+        p.eta2.clear();
+        p.rig = Some(RigParams {
+            alpha_rad: r.alpha_deg.to_radians(),
+            input_speed_radps: r.input_speed_radps,
+            load_torque_n_m: r.load_torque_n_m,
+            ramp_s: r.ramp_s,
+        });
+    }
+    // The material limit on the preload (error unless the scene allows overload).
+    let moduli = ContactModuli::new(material, material);
+    let (kx, ky) = BallOnWheel {
+        ball_radius_m: p.gear.ball_radius_m,
+        wheel_radius_m: p.gear.wheel_radius_m,
+        rim: p.gear.rim,
+    }
+    .curvatures();
+    let hertz = HertzContact::new(kx, ky, moduli.e_star, HertzMethod::Exact);
+    let unit = hertz.patch(1.0);
+    let shear = MaxShear::search(unit.a_x, unit.a_y, moduli.poisson_ratio, p.contact.mu);
+    let allowable =
+        allowable_normal_force(&hertz, &shear, material.shear_strength_pa, p.safety_factor);
+    let preload = p.gear.preload_n();
+    if preload > allowable && !d.allow_overload {
+        let field = if d.spacer_mm.is_some() {
+            "spacer_mm"
+        } else {
+            "preload_n"
+        };
+        return Err(v.err(
+            &f(field),
+            format!(
+                "preload {preload:.1} N exceeds the allowable normal force {allowable:.1} N of {} at safety factor {} (allowed (0, {allowable:.1}] N; set allow_overload = true to run it anyway)",
+                material.name, p.safety_factor
+            ),
+        ));
+    }
+    Ok((p, trace))
+}

@@ -1,0 +1,242 @@
+//! Parameters of the dynamic plant (the model: constant during a run). Defaults are the paper's
+//! prototype (Section IV): ball 19 mm, wheels 10 mm with crowned rims, SUJ2, μ = 0.1.
+
+use nhsim_contact::{Material, RimProfile};
+
+/// One nonholonomic gear: ball, five wheels, two cantilever springs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GearParams {
+    /// Ball radius R [m].
+    pub ball_radius_m: f64,
+    /// Radius of every wheel (IW, OW₁, OW₂, SW₁, SW₂) [m].
+    pub wheel_radius_m: f64,
+    /// Rim profile of every wheel.
+    pub rim: RimProfile,
+    /// Wheel width [m] (mass and inertia only).
+    pub wheel_width_m: f64,
+    /// Stiffness of each cantilever spring [N/m].
+    pub spring_stiffness_n_per_m: f64,
+    /// Spacer thickness δ [m]: preload F = k δ (Fig. 5).
+    pub spacer_m: f64,
+    /// Mass of the spring tip carrying a support wheel [kg].
+    pub spring_tip_mass_kg: f64,
+    /// Viscous damping of each spring [N·s/m].
+    pub spring_damping_n_s_per_m: f64,
+}
+
+impl GearParams {
+    /// The prototype gear with a spring preload of `preload_n` [N] (spring 1e5 N/m).
+    pub fn prototype(preload_n: f64) -> Self {
+        let k = 1e5;
+        Self {
+            ball_radius_m: 0.019,
+            wheel_radius_m: 0.010,
+            rim: RimProfile::Crowned {
+                crown_radius_m: 0.010,
+            },
+            wheel_width_m: 0.006,
+            spring_stiffness_n_per_m: k,
+            spacer_m: preload_n / k,
+            spring_tip_mass_kg: 0.004,
+            spring_damping_n_s_per_m: 5.0,
+        }
+    }
+
+    /// Spring preload F = k δ_spacer [N].
+    pub fn preload_n(&self) -> f64 {
+        self.spring_stiffness_n_per_m * self.spacer_m
+    }
+}
+
+/// Contact law parameters shared by every ball–wheel contact.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactParams {
+    /// Material of balls and wheels.
+    pub material: Material,
+    /// Coulomb friction coefficient μ.
+    pub mu: f64,
+    /// Hunt–Crossley damping c [s/m].
+    pub hunt_crossley_s_per_m: f64,
+    /// Bristle damping time τ_d [s].
+    pub bristle_damping_s: f64,
+}
+
+impl Default for ContactParams {
+    fn default() -> Self {
+        Self {
+            material: Material::suj2(),
+            mu: 0.1,
+            hunt_crossley_s_per_m: 0.5,
+            bristle_damping_s: 2e-6,
+        }
+    }
+}
+
+/// A transmission shaft between gears: torsional stiffness, damping and backlash.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShaftParams {
+    /// Torsional stiffness [N·m/rad] (at the output).
+    pub stiffness_n_m_per_rad: f64,
+    /// Torsional damping [N·m·s/rad].
+    pub damping_n_m_s_per_rad: f64,
+    /// Total backlash [rad] (dead zone of the twist).
+    pub backlash_rad: f64,
+}
+
+impl Default for ShaftParams {
+    /// Stiff and without backlash.
+    fn default() -> Self {
+        Self {
+            stiffness_n_m_per_rad: 20.0,
+            damping_n_m_s_per_rad: 2e-3,
+            backlash_rad: 0.0,
+        }
+    }
+}
+
+/// A base motor as a velocity servo.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotorParams {
+    /// Torque limit [N·m].
+    pub torque_limit_n_m: f64,
+    /// Speed limit [rad/s] (commands are clamped to it).
+    pub speed_limit_radps: f64,
+    /// Velocity-servo gain [N·m·s/rad] (rapier's implicit motor damping).
+    pub gain_n_m_s_per_rad: f64,
+}
+
+impl Default for MotorParams {
+    fn default() -> Self {
+        Self {
+            torque_limit_n_m: 2.0,
+            speed_limit_radps: 10.0,
+            gain_n_m_s_per_rad: 50.0,
+        }
+    }
+}
+
+/// Encoder model.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct EncoderParams {
+    /// Resolution [rad per count]; 0 for ideal.
+    pub resolution_rad: f64,
+    /// Standard deviation of additive Gaussian noise [rad]; 0 for none.
+    pub noise_rad: f64,
+    /// Seed of the noise generator (runs are deterministic).
+    pub seed: u64,
+}
+
+/// A link of the arm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkParams {
+    /// Distance from this link's joint to the next [m].
+    pub length_m: f64,
+    /// Mass [kg].
+    pub mass_kg: f64,
+    /// Moment of inertia about the joint axis through its centre of mass [kg·m²].
+    pub inertia_kg_m2: f64,
+}
+
+impl Default for LinkParams {
+    fn default() -> Self {
+        Self {
+            length_m: 0.12,
+            mass_kg: 0.3,
+            inertia_kg_m2: 0.3 * 0.12 * 0.12 / 12.0,
+        }
+    }
+}
+
+/// The test rig of one gear on a fixed frame (`gear/rig`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigParams {
+    /// Fixed angle α between IW and OW₁ axes [rad].
+    pub alpha_rad: f64,
+    /// Input-wheel speed ρ [rad/s] (sign: direction of rotation).
+    pub input_speed_radps: f64,
+    /// Load torque on OW₁ opposing its rotation [N·m].
+    pub load_torque_n_m: f64,
+    /// Time over which ρ ramps up from 0 [s].
+    pub ramp_s: f64,
+}
+
+/// Everything the dynamic plant needs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DynamicParams {
+    /// Time step [s].
+    pub dt_s: f64,
+    /// Controller period [s] (commands held in between).
+    pub control_period_s: f64,
+    /// Gravity along −z [m/s²] (the joint axes are vertical, as on the planar prototype).
+    pub gravity_mps2: f64,
+    /// The gear, the same at every joint.
+    pub gear: GearParams,
+    /// The contact law.
+    pub contact: ContactParams,
+    /// η₁,ⱼ, j = 2…n−1 (OW₁ of gear j−1 → IW of gear j).
+    pub eta1: Vec<f64>,
+    /// η₂,ᵢ, i = 2…n−1 (OW₂ of gear i−1 → joint i).
+    pub eta2: Vec<f64>,
+    /// Both kinds of shaft.
+    pub shaft: ShaftParams,
+    /// Links 1…n−1.
+    pub links: Vec<LinkParams>,
+    /// Joint-1 motor (u₁).
+    pub joint_motor: MotorParams,
+    /// Input-wheel motor (u₂).
+    pub wheel_motor: MotorParams,
+    /// Encoders.
+    pub encoders: EncoderParams,
+    /// Present for the one-gear test rig instead of an arm.
+    pub rig: Option<RigParams>,
+    /// Safety factor on the shear strength for `shear_exceeded`.
+    pub safety_factor: f64,
+}
+
+impl DynamicParams {
+    /// The transmission ratios for gear constants k₂…kₙ with equal wheel radii:
+    /// η₁ = 1 except η₁,ₙ₋₁ = kₙ, η₂,ᵢ = kᵢ (so (11) gives back k; ERRATA 10).
+    pub fn ratios_for(k: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let m = k.len();
+        let mut eta1 = vec![1.0; m - 1];
+        eta1[m - 2] = k[m - 1];
+        let eta2 = k[..m - 1].to_vec();
+        (eta1, eta2)
+    }
+
+    /// The prototype arm for gear constants k (one entry per joint) at preload `preload_n`.
+    pub fn prototype_arm(k: &[f64], preload_n: f64) -> Self {
+        let (eta1, eta2) = Self::ratios_for(k);
+        Self {
+            dt_s: 1e-5,
+            control_period_s: 1e-3,
+            gravity_mps2: 9.81,
+            gear: GearParams::prototype(preload_n),
+            contact: ContactParams::default(),
+            eta1,
+            eta2,
+            shaft: ShaftParams::default(),
+            links: vec![LinkParams::default(); k.len()],
+            joint_motor: MotorParams::default(),
+            wheel_motor: MotorParams::default(),
+            encoders: EncoderParams::default(),
+            rig: None,
+            safety_factor: 1.0,
+        }
+    }
+
+    /// The one-gear rig.
+    pub fn prototype_rig(rig: RigParams, preload_n: f64) -> Self {
+        let mut p = Self::prototype_arm(&[1.0, 1.0], preload_n);
+        p.links.truncate(1);
+        p.eta1.clear();
+        p.eta2.clear();
+        p.rig = Some(rig);
+        p
+    }
+
+    /// Number of joints (gears).
+    pub fn joints(&self) -> usize {
+        self.links.len()
+    }
+}

@@ -1,0 +1,142 @@
+//! What the dynamic plant reports: per contact, per motor, and for the test rig.
+
+use serde::Serialize;
+
+/// The five contacts of a gear, in order.
+pub const CONTACT_NAMES: [&str; 5] = ["IW", "SW1", "OW1", "OW2", "SW2"];
+
+/// Extremes and totals of one ball–wheel contact over a run.
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct ContactStats {
+    /// Contact name (IW, SW1, OW1, OW2, SW2).
+    pub name: String,
+    /// max normal force [N].
+    pub max_normal_force_n: f64,
+    /// max of the maximum subsurface shear stress τ_max [Pa].
+    pub max_tau_max_pa: f64,
+    /// min of strength/τ_max (∞ printed as null when never loaded).
+    pub min_shear_margin: f64,
+    /// max slip speed (creep or gross slip) [m/s].
+    pub max_slip_speed_mps: f64,
+    /// Fraction of the run spent in gross sliding.
+    pub slip_fraction: f64,
+    /// max traction/(μN) (friction-budget use, incl. spin).
+    pub max_traction_ratio: f64,
+    /// max tangential force [N].
+    pub max_traction_n: f64,
+    #[serde(skip)]
+    pub(crate) slip_time_s: f64,
+    #[serde(skip)]
+    pub(crate) time_s: f64,
+}
+
+impl ContactStats {
+    pub(crate) fn new(name: &str) -> Self {
+        Self {
+            name: name.into(),
+            min_shear_margin: f64::INFINITY,
+            ..Default::default()
+        }
+    }
+
+    pub(crate) fn finish(&mut self) {
+        self.slip_fraction = if self.time_s > 0.0 {
+            self.slip_time_s / self.time_s
+        } else {
+            0.0
+        };
+        if !self.min_shear_margin.is_finite() {
+            self.min_shear_margin = f64::MAX;
+        }
+    }
+}
+
+/// One gear's contacts.
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct GearStats {
+    /// Joint number (1-based).
+    pub joint: usize,
+    /// IW, SW1, OW1, OW2, SW2.
+    pub contacts: Vec<ContactStats>,
+}
+
+/// A base motor over the run.
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct MotorStats {
+    /// "joint1" (u₁) or "input_wheel" (u₂).
+    pub name: String,
+    /// max |torque| [N·m].
+    pub max_abs_torque_n_m: f64,
+    /// The torque limit [N·m].
+    pub torque_limit_n_m: f64,
+    /// Fraction of steps at the torque limit.
+    pub torque_saturated_fraction: f64,
+    /// Fraction of control periods whose command exceeded the speed limit (clamped).
+    pub speed_clamped_fraction: f64,
+    #[serde(skip)]
+    pub(crate) sat_steps: u64,
+    #[serde(skip)]
+    pub(crate) steps: u64,
+    #[serde(skip)]
+    pub(crate) clamped: u64,
+    #[serde(skip)]
+    pub(crate) commands: u64,
+}
+
+/// The one-gear rig's transmission ratio.
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct RigStats {
+    /// α [deg].
+    pub alpha_deg: f64,
+    /// Time-averaged ω_OW₁/ρ over the second half of the run.
+    pub ratio: f64,
+    /// (r_I/r_O) cos α.
+    pub ideal_ratio: f64,
+    /// ratio/ideal − 1.
+    pub ratio_error: f64,
+    /// Load torque [N·m].
+    pub load_torque_n_m: f64,
+    /// μ N r_O at OW₁ with the mean OW₁ normal force of the window [N·m].
+    pub friction_limit_torque_n_m: f64,
+    #[serde(skip)]
+    pub(crate) ow_angle: f64,
+    #[serde(skip)]
+    pub(crate) iw_angle: f64,
+    #[serde(skip)]
+    pub(crate) normal_sum: f64,
+    #[serde(skip)]
+    pub(crate) samples: u64,
+}
+
+/// The dynamic plant's report for the summary.
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct DynamicReport {
+    /// Spring preload F = k δ_spacer [N].
+    pub preload_n: f64,
+    /// Allowable normal force at the scene's safety factor [N].
+    pub allowable_normal_force_n: f64,
+    /// Safety factor.
+    pub safety_factor: f64,
+    /// Per gear.
+    pub gears: Vec<GearStats>,
+    /// Base motors.
+    pub motors: Vec<MotorStats>,
+    /// Some contact's normal force exceeded the allowable force.
+    pub normal_force_exceeded: bool,
+    /// Some contact's τ_max exceeded strength / safety factor.
+    pub shear_exceeded: bool,
+    /// A motor sat at its torque limit or its speed command was clamped.
+    pub torque_saturated: bool,
+    /// Peak normal force over all contacts [N].
+    pub max_normal_force_n: f64,
+    /// Peak τ_max over all contacts [Pa].
+    pub max_tau_max_pa: f64,
+    /// Smallest shear margin over all contacts.
+    pub min_shear_margin: f64,
+    /// Largest slip fraction over all contacts.
+    pub max_slip_fraction: f64,
+    /// Largest friction-budget use over all contacts.
+    pub max_traction_ratio: f64,
+    /// The test rig's ratio, when the plant is the rig.
+    pub rig: Option<RigStats>,
+}
