@@ -93,9 +93,17 @@ fn run_writes_trace_and_summary_with_the_documented_keys() {
 }
 
 #[test]
-fn check_passes_on_the_shipped_scenes() {
+fn check_passes_on_the_fast_shipped_scenes() {
+    // .ci/run runs `nhsim check` on every shipped scene (the dynamic expA ones take minutes).
     nhsim()
-        .arg("check")
+        .args([
+            "check",
+            "paper/sim1",
+            "paper/expA",
+            "paper/sim4",
+            "gear/rig",
+            "gear/rig-overload",
+        ])
         .assert()
         .success()
         .stdout(predicate::str::contains("PASS").and(predicate::str::contains("FAIL").not()));

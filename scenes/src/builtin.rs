@@ -6,8 +6,32 @@ use crate::scene::{Scene, MAX_SCENE_BYTES};
 /// (name, source) of every shipped scene.
 pub const BUILTIN: &[(&str, &str)] = &[
     ("gear/rig", include_str!("../builtin/gear/rig.toml")),
+    (
+        "gear/rig-alpha0",
+        include_str!("../builtin/gear/rig-alpha0.toml"),
+    ),
+    (
+        "gear/rig-alpha60",
+        include_str!("../builtin/gear/rig-alpha60.toml"),
+    ),
+    (
+        "gear/rig-overload",
+        include_str!("../builtin/gear/rig-overload.toml"),
+    ),
+    (
+        "gear/rig-overpreload",
+        include_str!("../builtin/gear/rig-overpreload.toml"),
+    ),
     ("paper/sim1", include_str!("../builtin/paper/sim1.toml")),
     ("paper/expA", include_str!("../builtin/paper/expA.toml")),
+    (
+        "paper/expA-dynamic",
+        include_str!("../builtin/paper/expA-dynamic.toml"),
+    ),
+    (
+        "paper/expA-compliant",
+        include_str!("../builtin/paper/expA-compliant.toml"),
+    ),
     (
         "paper/expA-saturating",
         include_str!("../builtin/paper/expA-saturating.toml"),
@@ -18,6 +42,7 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../builtin/paper/sim3-k4.toml"),
     ),
     ("paper/sim4", include_str!("../builtin/paper/sim4.toml")),
+    ("paper/proto4", include_str!("../builtin/paper/proto4.toml")),
 ];
 
 /// The path a shipped scene has in the repository (what error messages name).

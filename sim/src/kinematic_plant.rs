@@ -79,7 +79,8 @@ impl Plant for KinematicPlant {
         let next = axpy(&x, dt, &d);
         if !next.is_finite() {
             return Err(SimError::Unstable {
-                body: "kinematic state".into(),
+                body: "the kinematic state".into(),
+                reason: "is no longer finite".into(),
                 t: t + dt,
             });
         }

@@ -52,11 +52,13 @@ pub enum SimError {
         /// What the controller said.
         source: ControlError,
     },
-    /// A state became non-finite or grew without bound.
-    #[error("simulation unstable at t = {t:.6} s: {body} is no longer finite")]
+    /// A state became non-finite or left its physical range.
+    #[error("simulation unstable at t = {t:.6} s: {body} {reason} (reduce the time step)")]
     Unstable {
         /// The body or state that diverged.
         body: String,
+        /// What happened to it.
+        reason: String,
         /// Simulated time [s].
         t: f64,
     },

@@ -74,6 +74,10 @@ struct Spring {
 #[derive(Debug, Clone)]
 struct Gear {
     ball: RigidBodyHandle,
+    /// The gear centre in the frame of link i−1 (the ball's nominal position).
+    centre_local: Vector,
+    /// The link carrying IW and SW₁.
+    prev: RigidBodyHandle,
     wheels: [Wheel; 5],
     springs: [Spring; 2],
     stats: [ContactStats; 5],
@@ -107,6 +111,8 @@ pub struct DynamicPlant {
     /// Integrated joint angles θ₁…θ_{n−1} [rad].
     theta: Vec<f64>,
     theta0: Vec<f64>,
+    /// φ(0) [rad]: the φ encoder's offset.
+    phi0: f64,
     t: f64,
     next_control: f64,
     command: Command,
@@ -394,6 +400,8 @@ impl DynamicPlant {
             );
             gears.push(Gear {
                 ball,
+                centre_local: rp.inverse() * (centre - o_prev),
+                prev,
                 wheels: [iw, sw1, ow1, ow2, sw2],
                 springs: [sp1, sp2],
                 stats: CONTACT_NAMES.map(ContactStats::new),
@@ -445,6 +453,7 @@ impl DynamicPlant {
             wheel_motor: wheel_motor.expect("gear 1 exists"),
             theta: theta0.clone(),
             theta0,
+            phi0: x0.phi,
             t: 0.0,
             next_control: 0.0,
             command: Command::default(),
@@ -739,7 +748,7 @@ impl Plant for DynamicPlant {
     }
 
     fn encoders(&self) -> Configuration {
-        let phi = self.gears.last().map_or(0.0, |g| g.wheels[OW1].angle);
+        let phi = self.phi0 + self.gears.last().map_or(0.0, |g| g.wheels[OW1].angle);
         Configuration::new(&self.theta, phi)
     }
 
@@ -822,20 +831,26 @@ impl Plant for DynamicPlant {
                 let a = *bodies[w.body].rotation() * axis_local(k);
                 w.angle += (bodies[w.body].angvel() - bodies[w.link].angvel()).dot(a) * dt;
             }
-            for (name, h) in [("ball", gear.ball)] {
-                let b = &bodies[h];
-                if !(b.translation().is_finite() && b.angvel().is_finite()) {
-                    return Err(SimError::Unstable {
-                        body: format!("{name} of gear {}", 1 + self.gears_index_of(h)),
-                        t: self.t,
-                    });
-                }
+        }
+        // Physical guard: a ball more than 0.5 mm from its gear centre has been thrown out of
+        // its wheels (micrometre approaches are normal).
+        for (gi, gear) in self.gears.iter().enumerate() {
+            let prev = &bodies[gear.prev];
+            let centre = prev.translation() + *prev.rotation() * gear.centre_local;
+            let off = (bodies[gear.ball].translation() - centre).length();
+            if !(off < 5e-4) {
+                return Err(SimError::Unstable {
+                    body: format!("ball of gear {}", gi + 1),
+                    reason: format!("left its wheels ({:.3} mm from the gear centre)", off * 1e3),
+                    t: self.t,
+                });
             }
         }
         for (h, b) in bodies.iter() {
             if !(b.translation().is_finite() && b.linvel().is_finite() && b.angvel().is_finite()) {
                 return Err(SimError::Unstable {
                     body: self.body_name(h),
+                    reason: "is no longer finite".into(),
                     t: self.t,
                 });
             }
@@ -880,10 +895,6 @@ impl Plant for DynamicPlant {
 }
 
 impl DynamicPlant {
-    fn gears_index_of(&self, h: RigidBodyHandle) -> usize {
-        self.gears.iter().position(|g| g.ball == h).unwrap_or(0)
-    }
-
     /// A human name of a body, for error messages.
     fn body_name(&self, h: RigidBodyHandle) -> String {
         if let Some(i) = self.links.iter().position(|&l| l == h) {
