@@ -62,6 +62,17 @@ fn dynamic(c: &mut Criterion) {
         b.iter(|| steps(&mut arm, &mut ctrl, 1e-5))
     });
     g.finish();
+    for (name, pl) in [("gear_rig", &plant), ("paper_expA_three_gears", &arm)] {
+        let st = pl.stage_seconds();
+        let total: f64 = st.iter().sum();
+        println!(
+            "{name}: time per stage — contacts {:.0} %, springs/shafts/loads {:.0} %, rapier step {:.0} %, sensors/guards {:.0} %",
+            100.0 * st[0] / total,
+            100.0 * st[1] / total,
+            100.0 * st[2] / total,
+            100.0 * st[3] / total
+        );
+    }
 }
 
 criterion_group!(benches, dynamic);

@@ -11,6 +11,7 @@
 //! - OW₁ (α = θᵢ) and OW₂ (α = θᵢ − 90°) on the equator, axes fixed to link i;
 //! - SW₂ on the equator opposite both OWs, on a spring tip on link i (it loads each OW with its
 //!   force/√2).
+//!
 //! The spring force is F = k(δ_spacer − s), s the tip's travel toward the ball from where it
 //! would touch an undeformed, centred ball: the preload k·δ_spacer is set by the scene's spacer.
 //!
@@ -126,6 +127,8 @@ pub struct DynamicPlant {
     rng: u64,
     /// Values of the extra trace columns of the last step.
     extra: Vec<f64>,
+    /// Wall time spent per stage: contacts, other forces, rapier's step, sensors and guards.
+    stage_time: [std::time::Duration; 4],
 }
 
 fn rot_z(a: f64) -> Rotation {
@@ -155,8 +158,10 @@ impl DynamicPlant {
                 x0.joints()
             )));
         }
-        let mut world = PhysicsWorld::default();
-        world.gravity = Vector::new(0.0, 0.0, -p.gravity_mps2);
+        let mut world = PhysicsWorld {
+            gravity: Vector::new(0.0, 0.0, -p.gravity_mps2),
+            ..Default::default()
+        };
         world.integration_parameters.dt = p.dt_s;
         world.integration_parameters.num_solver_iterations = 1;
         let mat = &p.contact.material;
@@ -466,6 +471,7 @@ impl DynamicPlant {
             rig: rig_stats,
             rng: seed ^ 0x9E37_79B9_7F4A_7C15,
             extra: vec![0.0; n_extra],
+            stage_time: Default::default(),
             p,
         })
     }
@@ -490,6 +496,12 @@ impl DynamicPlant {
         v.push("motor1_torque_nm".into());
         v.push("motor2_torque_nm".into());
         v
+    }
+
+    /// Wall time spent so far in each stage of the step [s]: contacts (geometry, Hertz,
+    /// traction), other forces (springs, shafts, loads), rapier's step, sensors and guards.
+    pub fn stage_seconds(&self) -> [f64; 4] {
+        self.stage_time.map(|d| d.as_secs_f64())
     }
 
     /// Stage 1: the five contact forces of every gear.
@@ -799,11 +811,13 @@ impl Plant for DynamicPlant {
                 );
             }
         }
+        let clock = std::time::Instant::now();
         for (_, b) in self.world.bodies.iter_mut() {
             b.reset_forces(false);
             b.reset_torques(false);
         }
         self.contacts(dt);
+        let t_contacts = clock.elapsed();
         self.springs();
         self.shafts();
         if let Some(r) = self.p.rig {
@@ -813,8 +827,10 @@ impl Plant for DynamicPlant {
             let dir = (r.input_speed_radps * r.alpha_rad.cos()).signum();
             self.world.bodies[w.body].add_torque(-a * (r.load_torque_n_m * dir), false);
         }
+        let t_forces = clock.elapsed();
         self.world.integration_parameters.dt = dt;
         self.world.step();
+        let t_rapier = clock.elapsed();
         self.t += dt;
 
         // Encoders: integrate relative angular velocities after the step.
@@ -838,7 +854,7 @@ impl Plant for DynamicPlant {
             let prev = &bodies[gear.prev];
             let centre = prev.translation() + *prev.rotation() * gear.centre_local;
             let off = (bodies[gear.ball].translation() - centre).length();
-            if !(off < 5e-4) {
+            if off.is_nan() || off >= 5e-4 {
                 return Err(SimError::Unstable {
                     body: format!("ball of gear {}", gi + 1),
                     reason: format!("left its wheels ({:.3} mm from the gear centre)", off * 1e3),
@@ -873,6 +889,11 @@ impl Plant for DynamicPlant {
                 st.sat_steps += 1;
             }
         }
+        let t_end = clock.elapsed();
+        self.stage_time[0] += t_contacts;
+        self.stage_time[1] += t_forces - t_contacts;
+        self.stage_time[2] += t_rapier - t_forces;
+        self.stage_time[3] += t_end - t_rapier;
         let ne = self.extra.len();
         self.extra[ne - 2] = torques[0];
         self.extra[ne - 1] = torques[1];
