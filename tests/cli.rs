@@ -138,13 +138,48 @@ fn scenes_lists_every_shipped_scene() {
 }
 
 #[test]
-fn dynamic_plant_is_reported_as_not_yet_available() {
+fn dynamic_run_writes_contact_columns_and_the_dynamic_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rig");
     nhsim()
-        .args(["run", "paper/sim1", "--plant", "dynamic", "--out"])
+        .args(["run", "gear/rig", "--out"])
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("rig       α = 30.0°"));
+    let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    let header = trace.lines().next().unwrap();
+    assert!(
+        header.starts_with("t,theta1,phi,u1,u2,g1_IW_normal_n,g1_IW_slip_mps,"),
+        "{header}"
+    );
+    assert!(
+        header.ends_with(",motor1_torque_nm,motor2_torque_nm"),
+        "{header}"
+    );
+    // 0.2 s at one row per millisecond, plus the final row.
+    assert_eq!(trace.lines().count(), 1 + 201);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(v["plant"], "dynamic");
+    assert_eq!(
+        v["dynamic"]["gears"][0]["contacts"]
+            .as_array()
+            .unwrap()
+            .len(),
+        5
+    );
+    assert!(v["real_time_factor"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn rig_scene_cannot_run_on_the_kinematic_plant() {
+    nhsim()
+        .args(["run", "gear/rig", "--plant", "kinematic", "--out"])
         .arg(tempfile::tempdir().unwrap().path())
         .assert()
         .code(2)
-        .stderr(predicate::str::contains("not yet available"));
+        .stderr(predicate::str::contains("dynamic plant only"));
 }
 
 #[test]
