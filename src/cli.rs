@@ -104,6 +104,18 @@ pub struct RunArgs {
     /// Draw joint angles and inputs against time to this PNG file.
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    /// Record the run for the Rerun viewer to this .rrd file.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub rrd: Option<PathBuf>,
+    /// Stream live to a running Rerun viewer (default URL: rerun+http://127.0.0.1:9876/proxy).
+    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = "")]
+    pub connect: Option<String>,
+    /// Start a Rerun viewer (the `rerun` binary on PATH) and stream to it.
+    #[arg(long)]
+    pub spawn: bool,
+    /// Logging rate for the viewer [Hz of simulated time].
+    #[arg(long, value_name = "HZ", default_value_t = 100.0)]
+    pub log_rate: f64,
 }
 
 /// `nhsim check`.

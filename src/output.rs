@@ -96,3 +96,44 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
     }
     std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
 }
+
+/// Turns Ctrl-C into a clean stop: the run loop's next frame ends the run, and the caller
+/// flushes the trace and the recording before exiting.
+pub struct Interrupt {
+    flag: std::sync::Arc<std::sync::atomic::AtomicBool>,
+}
+
+impl Interrupt {
+    /// Installs the handler (once per process; later calls share the flag).
+    pub fn install() -> Self {
+        use std::sync::atomic::AtomicBool;
+        use std::sync::{Arc, OnceLock};
+        static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+        let flag = FLAG
+            .get_or_init(|| {
+                let f = Arc::new(AtomicBool::new(false));
+                let g = f.clone();
+                // If a handler cannot be installed the run simply is not interruptible cleanly.
+                let _ =
+                    ctrlc::set_handler(move || g.store(true, std::sync::atomic::Ordering::SeqCst));
+                f
+            })
+            .clone();
+        Self { flag }
+    }
+
+    /// Whether Ctrl-C was pressed.
+    pub fn fired(&self) -> bool {
+        self.flag.load(std::sync::atomic::Ordering::SeqCst)
+    }
+}
+
+impl Observer for Interrupt {
+    fn observe(&mut self, _f: &Frame) -> Result<(), String> {
+        if self.fired() {
+            Err("interrupted by Ctrl-C".into())
+        } else {
+            Ok(())
+        }
+    }
+}

@@ -3,10 +3,8 @@
 use crate::scene::{ArmSetup, Validator};
 use crate::schema::{DynamicSpec, RigSpec};
 use crate::SceneError;
-use nhsim_contact::{
-    allowable_normal_force, BallOnWheel, ContactModuli, HertzContact, HertzMethod, Material,
-    MaxShear, RimProfile,
-};
+use nhsim_contact::{Material, RimProfile};
+use nhsim_sim::dynamic::contact_model::GearContact;
 use nhsim_sim::dynamic::params::{DynamicParams, LinkParams, RigParams};
 
 /// The dynamic plant's parameters and the trace interval [s].
@@ -142,18 +140,7 @@ pub(crate) fn validate(
         });
     }
     // The material limit on the preload (error unless the scene allows overload).
-    let moduli = ContactModuli::new(material, material);
-    let (kx, ky) = BallOnWheel {
-        ball_radius_m: p.gear.ball_radius_m,
-        wheel_radius_m: p.gear.wheel_radius_m,
-        rim: p.gear.rim,
-    }
-    .curvatures();
-    let hertz = HertzContact::new(kx, ky, moduli.e_star, HertzMethod::Exact);
-    let unit = hertz.patch(1.0);
-    let shear = MaxShear::search(unit.a_x, unit.a_y, moduli.poisson_ratio, p.contact.mu);
-    let allowable =
-        allowable_normal_force(&hertz, &shear, material.shear_strength_pa, p.safety_factor);
+    let allowable = GearContact::new(&p).allowable_n;
     let preload = p.gear.preload_n();
     if preload > allowable && !d.allow_overload {
         let field = if d.spacer_mm.is_some() {

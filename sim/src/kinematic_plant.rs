@@ -6,7 +6,11 @@ use crate::config::{Command, Configuration, MAX_JOINTS};
 use crate::controller::Controller;
 use crate::kinematics::{velocity, GearConstants};
 use crate::plant::Plant;
+use crate::visual::{BodyPose, BodyVisual, Shape};
 use crate::SimError;
+
+/// Link length used to draw the kinematic plant [m] (the model itself has no geometry).
+const DRAW_LINK_M: f64 = 0.12;
 
 /// The kinematic model as a plant.
 #[derive(Clone, Debug)]
@@ -50,6 +54,56 @@ impl Plant for KinematicPlant {
 
     fn encoders(&self) -> Configuration {
         self.x
+    }
+
+    fn visual_bodies(&self) -> Vec<BodyVisual> {
+        let mut v = vec![BodyVisual {
+            path: "base".into(),
+            parent: None,
+            shape: Shape::Box {
+                center: [0.0, 0.0, -0.03],
+                half_size: [0.04, 0.04, 0.005],
+            },
+        }];
+        let mut path = "base".to_string();
+        for i in 1..=self.x.joints() {
+            path = format!("{path}/link{i}");
+            v.push(BodyVisual {
+                path: path.clone(),
+                parent: Some(i - 1),
+                shape: Shape::Box {
+                    center: [0.5 * DRAW_LINK_M, 0.0, -0.025],
+                    half_size: [0.5 * DRAW_LINK_M, 0.008, 0.003],
+                },
+            });
+            v.push(BodyVisual {
+                path: format!("{path}/gear{i}/ball"),
+                parent: Some(v.len() - 1),
+                shape: Shape::Sphere { radius: 0.019 },
+            });
+        }
+        v
+    }
+
+    fn visual_poses(&self, out: &mut Vec<BodyPose>) {
+        out.clear();
+        out.push(BodyPose {
+            translation: [0.0; 3],
+            rotation_xyzw: [0.0, 0.0, 0.0, 1.0],
+        });
+        let (mut x, mut y, mut heading) = (0.0, 0.0, 0.0);
+        for th in self.x.theta() {
+            heading += th;
+            let q = [0.0, 0.0, (0.5 * heading).sin(), (0.5 * heading).cos()];
+            let pose = BodyPose {
+                translation: [x, y, 0.0],
+                rotation_xyzw: q,
+            };
+            out.push(pose);
+            out.push(pose);
+            x += DRAW_LINK_M * heading.cos();
+            y += DRAW_LINK_M * heading.sin();
+        }
     }
 
     fn step(&mut self, dt: f64, ctrl: &dyn Controller) -> Result<Command, SimError> {

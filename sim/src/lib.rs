@@ -34,6 +34,7 @@ pub mod run;
 pub mod shift;
 pub mod sordalen;
 pub mod time_scaling;
+pub mod visual;
 
 pub use config::{Command, Configuration, MAX_DIM, MAX_JOINTS, MIN_JOINTS};
 pub use controller::{ControlError, Controller};

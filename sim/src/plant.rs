@@ -4,6 +4,7 @@
 use crate::config::{Command, Configuration};
 use crate::controller::Controller;
 use crate::dynamic::stats::DynamicReport;
+use crate::visual::{BodyPose, BodyVisual, ContactVisual, ShaftVisual};
 use crate::SimError;
 
 /// A model of the manipulator that can be stepped under a controller.
@@ -33,6 +34,25 @@ pub trait Plant {
 
     /// Contact, motor and limit statistics, for plants that have them.
     fn dynamic_report(&self) -> Option<DynamicReport> {
+        None
+    }
+
+    /// The bodies a viewer should draw (constant over a run).
+    fn visual_bodies(&self) -> Vec<BodyVisual> {
+        Vec::new()
+    }
+
+    /// World poses of [`Plant::visual_bodies`], in the same order, into `out`.
+    fn visual_poses(&self, _out: &mut Vec<BodyPose>) {}
+
+    /// The contacts of the last step, into `out`.
+    fn visual_contacts(&self, _out: &mut Vec<ContactVisual>) {}
+
+    /// The transmission shafts, into `out`.
+    fn visual_shafts(&self, _out: &mut Vec<ShaftVisual>) {}
+
+    /// Shear strength of the contact material [Pa], for plants with contacts.
+    fn shear_strength_pa(&self) -> Option<f64> {
         None
     }
 }

@@ -9,7 +9,7 @@ use crate::SimError;
 use std::time::Instant;
 
 /// One reported instant of a run.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy)]
 pub struct Frame<'a> {
     /// Step index (0 at the start; the final frame has index = number of steps).
     pub step: usize,
@@ -23,6 +23,8 @@ pub struct Frame<'a> {
     pub extra: &'a [f64],
     /// The final frame of the run.
     pub last: bool,
+    /// The plant, read-only: for observers that draw it ([`Plant::visual_bodies`] …).
+    pub plant: &'a dyn Plant,
 }
 
 /// Something that watches a run: a trace writer, metrics, a viewer.
@@ -118,6 +120,7 @@ pub fn run(
             u,
             extra: plant.trace_values(),
             last: false,
+            plant: &*plant,
         };
         report(observers, frame)?;
     }
@@ -136,6 +139,7 @@ pub fn run(
         u,
         extra: plant.trace_values(),
         last: true,
+        plant: &*plant,
     };
     report(observers, frame)?;
     Ok(RunOutcome {

@@ -2,6 +2,7 @@
 
 use super::{load_scene, simulate};
 use crate::cli::{PlantArg, RunArgs};
+use crate::output::Interrupt;
 use crate::output::{write_atomic, TraceWriter};
 use crate::plot::PlotRecorder;
 use crate::Failure;
@@ -9,6 +10,7 @@ use anyhow::{anyhow, Context};
 use nhsim_scenes::schema::PlantKind;
 use nhsim_sim::metrics::RunSummary;
 use nhsim_sim::run::Observer;
+use nhsim_viewer::{RerunLogger, Sink};
 use std::path::PathBuf;
 
 /// Runs the scene, writes DIR/trace.csv and DIR/summary.json, prints the summary.
@@ -37,15 +39,61 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
     };
     let mut trace = TraceWriter::create(&trace_path, interval).map_err(io)?;
     let mut plot = PlotRecorder::default();
+    let sink = match (&a.rrd, &a.connect, a.spawn) {
+        (Some(p), None, false) => Some(Sink::File(p.clone())),
+        (None, Some(u), false) => Some(Sink::Connect((!u.is_empty()).then(|| u.clone()))),
+        (None, None, true) => Some(Sink::Spawn),
+        (None, None, false) => None,
+        _ => {
+            return Err(Failure::Input(anyhow!(
+                "--rrd, --connect and --spawn are alternatives: give one"
+            )))
+        }
+    };
+    if !(a.log_rate.is_finite() && a.log_rate > 0.0) {
+        return Err(Failure::Input(anyhow!(
+            "--log-rate: {} must be > 0 (allowed (0, ∞)) [Hz]",
+            a.log_rate
+        )));
+    }
+    let mut viewer = match &sink {
+        Some(s) => {
+            let target = scene
+                .arm
+                .as_ref()
+                .map(|x| x.target.theta().to_vec())
+                .unwrap_or_default();
+            Some(
+                RerunLogger::new(s, a.log_rate, &scene.name, &target)
+                    .map_err(|e| Failure::Input(anyhow!("{e}")))?
+                    .0,
+            )
+        }
+        None => None,
+    };
+    let mut interrupt = Interrupt::install();
     let result = {
-        let mut obs: Vec<&mut dyn Observer> = vec![&mut trace];
+        let mut obs: Vec<&mut dyn Observer> = vec![&mut interrupt, &mut trace];
         if a.plot.is_some() {
             obs.push(&mut plot);
         }
+        if let Some(v) = viewer.as_mut() {
+            obs.push(v);
+        }
         simulate(&scene, plant, &mut obs)
     };
-    // The trace up to the failure is kept either way.
+    // The trace and the recording up to a failure or an interrupt are kept either way.
     let flushed = trace.finish();
+    if let Some(v) = &viewer {
+        v.flush();
+    }
+    if interrupt.fired() {
+        eprintln!(
+            "interrupted: the trace ({}) and any recording hold everything simulated so far; no summary was written",
+            trace_path.display()
+        );
+        std::process::exit(130);
+    }
     let summary = result?;
     flushed.map_err(Failure::Sim)?;
     let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
@@ -69,6 +117,14 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
         );
         if let Some(p) = &a.plot {
             println!("plot      {}", p.display());
+        }
+        if let (Some(p), Some(v)) = (&a.rrd, &viewer) {
+            println!(
+                "recording {} ({} frames at {} Hz)",
+                p.display(),
+                v.frames(),
+                a.log_rate
+            );
         }
     }
     Ok(())

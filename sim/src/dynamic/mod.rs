@@ -27,6 +27,7 @@
 //! contacts → springs → shafts → loads → motor targets → rapier step → encoders and statistics,
 //! with a finiteness check naming the body on failure.
 
+pub mod contact_model;
 pub mod geometry;
 pub mod params;
 pub mod rig;
@@ -35,13 +36,12 @@ pub mod stats;
 use crate::config::{Command, Configuration};
 use crate::controller::Controller;
 use crate::plant::Plant;
+use crate::visual::{BodyPose, BodyVisual, ContactVisual, ShaftVisual, Shape};
 use crate::SimError;
+use contact_model::GearContact;
 use geometry::ball_on_wheel;
 use nhsim_contact::traction::hunt_crossley;
-use nhsim_contact::{
-    allowable_normal_force, spin_coefficient, BristleState, ContactKinematics, ContactModuli,
-    HertzContact, HertzMethod, MaxShear, TractionLaw,
-};
+use nhsim_contact::{BristleState, ContactKinematics, HertzContact, MaxShear, TractionLaw};
 use params::DynamicParams;
 use rapier3d_f64::math::{Rotation, Vector};
 use rapier3d_f64::prelude::*;
@@ -129,6 +129,10 @@ pub struct DynamicPlant {
     extra: Vec<f64>,
     /// Wall time spent per stage: contacts, other forces, rapier's step, sensors and guards.
     stage_time: [std::time::Duration; 4],
+    /// Bodies for viewers, in a fixed order.
+    visuals: Vec<(RigidBodyHandle, BodyVisual)>,
+    /// Contacts of the last step, for viewers.
+    contact_vis: Vec<ContactVisual>,
 }
 
 fn rot_z(a: f64) -> Rotation {
@@ -165,20 +169,12 @@ impl DynamicPlant {
         world.integration_parameters.dt = p.dt_s;
         world.integration_parameters.num_solver_iterations = 1;
         let mat = &p.contact.material;
-        let moduli = ContactModuli::new(mat, mat);
-        let (kx, ky) = nhsim_contact::BallOnWheel {
-            ball_radius_m: p.gear.ball_radius_m,
-            wheel_radius_m: p.gear.wheel_radius_m,
-            rim: p.gear.rim,
-        }
-        .curvatures();
-        let hertz = HertzContact::new(kx, ky, moduli.e_star, HertzMethod::Exact);
-        let unit = hertz.patch(1.0);
-        let shear = MaxShear::search(unit.a_x, unit.a_y, moduli.poisson_ratio, p.contact.mu);
-        let mut law = TractionLaw::new(p.contact.mu, moduli, spin_coefficient(unit.a_x, unit.a_y));
-        law.damping_time_s = p.contact.bristle_damping_s;
-        let allowable_n =
-            allowable_normal_force(&hertz, &shear, mat.shear_strength_pa, p.safety_factor);
+        let GearContact {
+            hertz,
+            shear,
+            law,
+            allowable_n,
+        } = GearContact::new(&p);
 
         // Links: 0 = base (fixed). Link i has its origin at joint i, rotated by Θᵢ = Σθ.
         let theta0: Vec<f64> = match rig {
@@ -449,6 +445,14 @@ impl DynamicPlant {
         });
         let seed = p.encoders.seed;
         let n_extra = m * 10 + 2;
+        let visuals = Self::build_visuals(&p, &links, &gears);
+        let contact_vis = (0..m)
+            .flat_map(|g| CONTACT_NAMES.map(move |c| format!("gear{}/{c}", g + 1)))
+            .map(|name| ContactVisual {
+                name,
+                ..Default::default()
+            })
+            .collect();
         Ok(Self {
             world,
             links,
@@ -472,6 +476,8 @@ impl DynamicPlant {
             rng: seed ^ 0x9E37_79B9_7F4A_7C15,
             extra: vec![0.0; n_extra],
             stage_time: Default::default(),
+            visuals,
+            contact_vis,
             p,
         })
     }
@@ -495,6 +501,116 @@ impl DynamicPlant {
         }
         v.push("motor1_torque_nm".into());
         v.push("motor2_torque_nm".into());
+        v
+    }
+
+    fn build_visuals(
+        p: &DynamicParams,
+        links: &[RigidBodyHandle],
+        gears: &[Gear],
+    ) -> Vec<(RigidBodyHandle, BodyVisual)> {
+        let mut v: Vec<(RigidBodyHandle, BodyVisual)> = Vec::new();
+        let mut link_paths = vec!["base".to_string()];
+        v.push((
+            links[0],
+            BodyVisual {
+                path: "base".into(),
+                parent: None,
+                shape: Shape::Box {
+                    center: [0.0, 0.0, -0.04],
+                    half_size: [0.05, 0.05, 0.005],
+                },
+            },
+        ));
+        let mut link_index = vec![0usize];
+        for i in 1..links.len() {
+            let path = format!("{}/link{i}", link_paths[i - 1]);
+            let l = p.links[i - 1].length_m;
+            v.push((
+                links[i],
+                BodyVisual {
+                    path: path.clone(),
+                    parent: Some(link_index[i - 1]),
+                    shape: Shape::Box {
+                        center: [0.5 * l, 0.0, -0.035],
+                        half_size: [0.5 * l, 0.01, 0.003],
+                    },
+                },
+            ));
+            link_index.push(v.len() - 1);
+            link_paths.push(path);
+        }
+        let (r, w) = (p.gear.wheel_radius_m, p.gear.wheel_width_m);
+        let wheel = |k: usize| Shape::Cylinder {
+            radius: r,
+            length: w,
+            axis: axis_local(k).to_array(),
+        };
+        let tip = Shape::Box {
+            center: [0.0; 3],
+            half_size: [0.004, 0.004, 0.004],
+        };
+        for (gi, g) in gears.iter().enumerate() {
+            let (pi, ni) = (link_index[gi], link_index[gi + 1]);
+            let (pp, np) = (&link_paths[gi], &link_paths[gi + 1]);
+            let j = gi + 1;
+            let mut push = |h, path: String, parent, shape| {
+                v.push((
+                    h,
+                    BodyVisual {
+                        path,
+                        parent: Some(parent),
+                        shape,
+                    },
+                ));
+                v.len() - 1
+            };
+            push(
+                g.ball,
+                format!("{pp}/gear{j}/ball"),
+                pi,
+                Shape::Sphere {
+                    radius: p.gear.ball_radius_m,
+                },
+            );
+            push(g.wheels[IW].body, format!("{pp}/gear{j}/IW"), pi, wheel(IW));
+            let t1 = push(
+                g.springs[0].tip,
+                format!("{pp}/gear{j}/SW1_spring"),
+                pi,
+                tip,
+            );
+            push(
+                g.wheels[1].body,
+                format!("{pp}/gear{j}/SW1_spring/SW1"),
+                t1,
+                wheel(1),
+            );
+            push(
+                g.wheels[OW1].body,
+                format!("{np}/gear{j}/OW1"),
+                ni,
+                wheel(OW1),
+            );
+            push(
+                g.wheels[OW2].body,
+                format!("{np}/gear{j}/OW2"),
+                ni,
+                wheel(OW2),
+            );
+            let t2 = push(
+                g.springs[1].tip,
+                format!("{np}/gear{j}/SW2_spring"),
+                ni,
+                tip,
+            );
+            push(
+                g.wheels[SW2].body,
+                format!("{np}/gear{j}/SW2_spring/SW2"),
+                t2,
+                wheel(SW2),
+            );
+        }
         v
     }
 
@@ -525,10 +641,13 @@ impl DynamicPlant {
                     let st = &mut gear.stats[k];
                     st.time_s += dt;
                     let e = gi * 10 + 2 * k;
+                    let vis = &mut self.contact_vis[gi * 5 + k];
                     if cp.delta <= 0.0 {
                         wh.state = BristleState::default();
                         self.extra[e] = 0.0;
                         self.extra[e + 1] = 0.0;
+                        vis.normal_force = [0.0; 3];
+                        vis.tangential_force = [0.0; 3];
                         continue;
                     }
                     let p = cp.point;
@@ -564,6 +683,13 @@ impl DynamicPlant {
                     st.max_traction_n = st.max_traction_n.max(tr.force[0].hypot(tr.force[1]));
                     self.extra[e] = normal;
                     self.extra[e + 1] = tr.slip_speed;
+                    vis.point = p.to_array();
+                    vis.normal_force = (n * normal).to_array();
+                    vis.tangential_force =
+                        (cp.t_roll * tr.force[0] + cp.t_lat * tr.force[1]).to_array();
+                    vis.sliding = tr.sliding;
+                    vis.slip_speed_mps = tr.slip_speed;
+                    vis.tau_max_pa = tau;
                 }
             }
             let bodies = &mut self.world.bodies;
@@ -753,6 +879,57 @@ impl Plant for DynamicPlant {
 
     fn dynamic_report(&self) -> Option<DynamicReport> {
         Some(self.report())
+    }
+
+    fn visual_bodies(&self) -> Vec<BodyVisual> {
+        self.visuals.iter().map(|(_, v)| v.clone()).collect()
+    }
+
+    fn visual_poses(&self, out: &mut Vec<BodyPose>) {
+        out.clear();
+        for (h, _) in &self.visuals {
+            let b = &self.world.bodies[*h];
+            let q = b.rotation();
+            out.push(BodyPose {
+                translation: b.translation().to_array(),
+                rotation_xyzw: [q.x, q.y, q.z, q.w],
+            });
+        }
+    }
+
+    fn visual_contacts(&self, out: &mut Vec<ContactVisual>) {
+        out.clone_from(&self.contact_vis);
+    }
+
+    fn visual_shafts(&self, out: &mut Vec<ShaftVisual>) {
+        out.clear();
+        let b = &self.world.bodies;
+        for sh in &self.shafts {
+            let from = b[self.gears[sh.input_gear].wheels[sh.input_wheel].body].translation();
+            let (to, what) = match sh.output {
+                ShaftOutput::Joint { index } => (
+                    b[self.links[index + 1]].translation(),
+                    format!("joint{}", index + 1),
+                ),
+                ShaftOutput::InputWheel { gear } => (
+                    b[self.gears[gear].wheels[IW].body].translation(),
+                    format!("gear{}_IW", gear + 1),
+                ),
+            };
+            out.push(ShaftVisual {
+                name: format!(
+                    "gear{}_{}_to_{what}",
+                    sh.input_gear + 1,
+                    CONTACT_NAMES[sh.input_wheel]
+                ),
+                from: from.to_array(),
+                to: to.to_array(),
+            });
+        }
+    }
+
+    fn shear_strength_pa(&self) -> Option<f64> {
+        Some(self.p.contact.material.shear_strength_pa)
     }
 
     fn time(&self) -> f64 {
