@@ -160,11 +160,21 @@ fn ctrl_c_keeps_a_readable_trace_and_recording() {
     assert!(lines.len() > 10, "only {} lines", lines.len());
     let cols = lines[0].split(',').count();
     assert!(lines.iter().all(|l| l.split(',').count() == cols));
-    let t_last: f64 = lines.last().unwrap().split(',').next().unwrap().parse().unwrap();
+    let t_last: f64 = lines
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
     // The recording decodes and reaches the same time (100 Hz frames, the trace at 1 kHz).
     let rec = read_rrd(&rrd);
     let frames = rec["/plots/theta/theta1"].0 as f64;
-    assert!(frames > 1.0 && ((frames - 1.0) / 100.0 - t_last).abs() < 0.05, "{frames} frames, t {t_last}");
+    assert!(
+        frames > 1.0 && ((frames - 1.0) / 100.0 - t_last).abs() < 0.05,
+        "{frames} frames, t {t_last}"
+    );
     // No summary that could look valid.
     assert!(!out.join("summary.json").exists());
 }
