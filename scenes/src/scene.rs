@@ -477,15 +477,6 @@ impl Scene {
             });
         }
 
-        let material = raw
-            .material
-            .clone()
-            .unwrap_or_else(nhsim_contact::Material::suj2);
-        material.validate().map_err(|e| {
-            let nhsim_contact::material::MaterialError::Range { field, .. } = &e;
-            v.err(&format!("material.{field}"), e.to_string())
-        })?;
-
         Ok(Scene {
             name: name.into(),
             file: file.into(),
