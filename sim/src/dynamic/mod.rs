@@ -92,12 +92,14 @@ enum ShaftOutput {
     InputWheel { gear: usize },
 }
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 struct Shaft {
     input_gear: usize,
     input_wheel: usize,
     eta: f64,
     output: ShaftOutput,
+    /// For viewers: `gear1_OW2_to_joint2`, `gear1_OW1_to_gear2_IW`.
+    name: String,
 }
 
 /// The manipulator (or the one-gear rig) as rigid bodies with Hertz contacts.
@@ -416,12 +418,14 @@ impl DynamicPlant {
                     input_wheel: OW2,
                     eta: p.eta2[i],
                     output: ShaftOutput::Joint { index: i + 1 },
+                    name: format!("gear{}_OW2_to_joint{}", i + 1, i + 2),
                 });
                 shafts.push(Shaft {
                     input_gear: i,
                     input_wheel: OW1,
                     eta: p.eta1[i],
                     output: ShaftOutput::InputWheel { gear: i + 1 },
+                    name: format!("gear{}_OW1_to_gear{}_IW", i + 1, i + 2),
                 });
             }
         }
@@ -489,21 +493,6 @@ fn omega(bodies: &RigidBodySet, b: RigidBodyHandle) -> Vector {
 }
 
 impl DynamicPlant {
-    /// Names of the extra trace columns (per gear and contact: normal force [N], slip speed
-    /// [m/s]; then the two motor torques [N·m]).
-    pub fn trace_columns(&self) -> Vec<String> {
-        let mut v = Vec::new();
-        for g in 0..self.gears.len() {
-            for c in CONTACT_NAMES {
-                v.push(format!("g{}_{c}_normal_n", g + 1));
-                v.push(format!("g{}_{c}_slip_mps", g + 1));
-            }
-        }
-        v.push("motor1_torque_nm".into());
-        v.push("motor2_torque_nm".into());
-        v
-    }
-
     fn build_visuals(
         p: &DynamicParams,
         links: &[RigidBodyHandle],
@@ -869,8 +858,19 @@ impl Plant for DynamicPlant {
         "dynamic"
     }
 
+    /// Per gear and contact: normal force [N] and slip speed [m/s]; then the two motor
+    /// torques [N·m].
     fn trace_columns(&self) -> Vec<String> {
-        DynamicPlant::trace_columns(self)
+        let mut v = Vec::new();
+        for g in 0..self.gears.len() {
+            for c in CONTACT_NAMES {
+                v.push(format!("g{}_{c}_normal_n", g + 1));
+                v.push(format!("g{}_{c}_slip_mps", g + 1));
+            }
+        }
+        v.push("motor1_torque_nm".into());
+        v.push("motor2_torque_nm".into());
+        v
     }
 
     fn trace_values(&self) -> &[f64] {
@@ -902,29 +902,28 @@ impl Plant for DynamicPlant {
     }
 
     fn visual_shafts(&self, out: &mut Vec<ShaftVisual>) {
-        out.clear();
+        // Names once; afterwards only the end points change.
+        if out.len() != self.shafts.len() {
+            *out = self
+                .shafts
+                .iter()
+                .map(|sh| ShaftVisual {
+                    name: sh.name.clone(),
+                    ..Default::default()
+                })
+                .collect();
+        }
         let b = &self.world.bodies;
-        for sh in &self.shafts {
+        for (sh, v) in self.shafts.iter().zip(out.iter_mut()) {
             let from = b[self.gears[sh.input_gear].wheels[sh.input_wheel].body].translation();
-            let (to, what) = match sh.output {
-                ShaftOutput::Joint { index } => (
-                    b[self.links[index + 1]].translation(),
-                    format!("joint{}", index + 1),
-                ),
-                ShaftOutput::InputWheel { gear } => (
-                    b[self.gears[gear].wheels[IW].body].translation(),
-                    format!("gear{}_IW", gear + 1),
-                ),
+            let to = match sh.output {
+                ShaftOutput::Joint { index } => b[self.links[index + 1]].translation(),
+                ShaftOutput::InputWheel { gear } => {
+                    b[self.gears[gear].wheels[IW].body].translation()
+                }
             };
-            out.push(ShaftVisual {
-                name: format!(
-                    "gear{}_{}_to_{what}",
-                    sh.input_gear + 1,
-                    CONTACT_NAMES[sh.input_wheel]
-                ),
-                from: from.to_array(),
-                to: to.to_array(),
-            });
+            v.from = from.to_array();
+            v.to = to.to_array();
         }
     }
 
@@ -1075,8 +1074,7 @@ impl Plant for DynamicPlant {
         self.extra[ne - 2] = torques[0];
         self.extra[ne - 1] = torques[1];
         if let (Some(rg), Some(rp)) = (&mut self.rig, self.p.rig) {
-            // Ratio window: the second half of the run is measured by the caller's duration;
-            // here: after the ramp plus a settling time of as long again.
+            // Ratio window: after the ramp plus a settling time as long again.
             if self.t > 2.0 * rp.ramp_s.max(0.01) {
                 let g = &self.gears[0];
                 let b = &self.world.bodies;

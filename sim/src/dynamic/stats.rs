@@ -88,7 +88,8 @@ pub struct MotorStats {
 pub struct RigStats {
     /// α [deg].
     pub alpha_deg: f64,
-    /// Time-averaged ω_OW₁/ρ over the second half of the run.
+    /// Time-averaged ω_OW₁/ρ after twice the ramp time (at least 0.02 s), when the start-up
+    /// transient has settled.
     pub ratio: f64,
     /// (r_I/r_O) cos α.
     pub ideal_ratio: f64,
