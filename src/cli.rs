@@ -28,6 +28,19 @@ pub enum Command {
     /// Run scenes that carry [expect] entries and compare; exit 1 on any FAIL.
     #[command(after_help = "Examples:\n  nhsim check\n  nhsim check paper/sim1 paper/expA")]
     Check(CheckArgs),
+    /// Run a scene over the Cartesian product of field values (a design study) and recommend a
+    /// preload.
+    #[command(
+        after_help = "Writes DIR/sweep.csv (one row per case), DIR/cases/<id>/{case,summary}.json, DIR/sweep.png,\nDIR/recommendation.json and DIR/sweep.json (the study, for --resume and sweep-merge).\n\nExamples:\n  nhsim sweep gear/rig-loaded --set dynamic.preload_n=10:150:10 --out out/preload\n  nhsim sweep paper/expA-dynamic --set gear.preload_n=20,50,100 --set material.mu=0.08,0.1 --jobs 2 --out out/expA\n  nhsim sweep gear/rig-loaded --set dynamic.preload_n=10:150:10 --shard 2/4 --out out/shard2\n  nhsim sweep-merge out/shard1 out/shard2 out/shard3 out/shard4 --out out/preload"
+    )]
+    Sweep(SweepArgs),
+    /// Merge the outputs of `nhsim sweep --shard K/N` into one study (the same table as an
+    /// unsharded run).
+    #[command(
+        name = "sweep-merge",
+        after_help = "Example:\n  nhsim sweep-merge out/shard1 out/shard2 --out out/study"
+    )]
+    SweepMerge(SweepMergeArgs),
     /// List the shipped scenes.
     Scenes,
     /// Hertz contact of a ball on a wheel rim: patch, pressure, subsurface shear, allowable load.
@@ -83,7 +96,7 @@ pub struct ContactArgs {
 pub enum PlantArg {
     /// The kinematic model (8)–(10), RK4.
     Kinematic,
-    /// Rigid bodies with Hertz contacts and friction (not yet available).
+    /// Rigid bodies with Hertz contacts and friction.
     Dynamic,
 }
 
@@ -123,4 +136,66 @@ pub struct RunArgs {
 pub struct CheckArgs {
     /// Scenes to check (default: every shipped scene with [expect] entries).
     pub scenes: Vec<String>,
+}
+
+/// `nhsim sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// A shipped scene name (see `nhsim scenes`) or a path to a .toml file.
+    pub scene: String,
+    /// PATH=LIST or PATH=FROM:TO:STEP, e.g. `dynamic.preload_n=10:150:10`, `material.mu=0.08,0.1`,
+    /// `manipulator.k[2]=0.5,1`. Repeat for a Cartesian product. Aliases: gear.* = dynamic.*,
+    /// material.mu = dynamic.mu, controller.a0 = controller.pseudolinear.a0_radps.
+    #[arg(
+        long = "set",
+        value_name = "PATH=VALUES",
+        required = true,
+        allow_hyphen_values = true
+    )]
+    pub set: Vec<String>,
+    /// Cases run at once (default: the number of cores).
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Run only the K-th of N slices of the case order (case i is in slice i mod N + 1).
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Output directory (default: out/sweep/<scene name>).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Skip the cases DIR already holds (from an interrupted or earlier run of the same study).
+    #[arg(long)]
+    pub resume: bool,
+    /// Plant to run on (default: each case's `simulation.plant`).
+    #[arg(long, value_enum)]
+    pub plant: Option<PlantArg>,
+    /// Largest fraction of the run a contact may spend in gross sliding and still count as
+    /// "no gross slip" for the recommendation.
+    #[arg(long, value_name = "F", default_value_t = 0.001)]
+    pub max_slip_fraction: f64,
+    /// Also write each case's trace to DIR/cases/<id>/trace.csv.
+    #[arg(long)]
+    pub traces: bool,
+    /// Also record each case for the Rerun viewer to DIR/cases/<id>/recording.rrd.
+    #[arg(long)]
+    pub rrd: bool,
+    /// Logging rate of the recordings [Hz of simulated time].
+    #[arg(long, value_name = "HZ", default_value_t = 100.0)]
+    pub log_rate: f64,
+    /// Do not draw DIR/sweep.png.
+    #[arg(long)]
+    pub no_plot: bool,
+}
+
+/// `nhsim sweep-merge`.
+#[derive(Debug, Args)]
+pub struct SweepMergeArgs {
+    /// Shard output directories of one study.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Where the merged study goes.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Do not draw DIR/sweep.png.
+    #[arg(long)]
+    pub no_plot: bool,
 }

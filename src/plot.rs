@@ -255,3 +255,219 @@ pub fn draw_shear_vs_force(
     root.present().map_err(|x| e(&x))?;
     Ok(())
 }
+
+/// One panel of the sweep plot: title, the figure of a case, reference line.
+struct SweepPanel {
+    y_label: &'static str,
+    value: fn(&nhsim_scenes::sweep::CaseMetrics) -> Option<f64>,
+    reference: Option<(String, f64)>,
+}
+
+/// Draws a design study (`sweep.png`): gross-slip fraction, error index E (for the test rig:
+/// the log of its ratio error), minimum shear margin and peak output-wheel torque against the preload axis (or the first numeric axis), one line
+/// per combination of the other axes, the recommended value as a dashed vertical line.
+/// Returns false, drawing nothing, when no axis is numeric.
+pub fn draw_sweep(
+    path: &Path,
+    plan: &nhsim_scenes::sweep::Plan,
+    records: &[nhsim_scenes::sweep::CaseRecord],
+    rec: &nhsim_scenes::sweep::Recommendation,
+) -> Result<bool> {
+    use nhsim_scenes::sweep::Value;
+    let numeric = |i: usize| plan.axes[i].values.iter().all(|v| v.as_f64().is_some());
+    let xi = plan
+        .axes
+        .iter()
+        .position(|a| a.field().is_ok_and(|f| f.is_preload()))
+        .filter(|&i| numeric(i))
+        .or_else(|| (0..plan.axes.len()).find(|&i| numeric(i)));
+    let Some(xi) = xi else {
+        return Ok(false);
+    };
+    register_font();
+    let e = |e: &dyn std::fmt::Display| anyhow!("plotting {}: {e}", path.display());
+    // Groups: the other axes' values, in case order.
+    let mut groups: Vec<(Vec<Value>, Vec<&nhsim_scenes::sweep::CaseRecord>)> = Vec::new();
+    let mut sorted: Vec<_> = records.iter().collect();
+    sorted.sort_by_key(|r| r.index);
+    for r in sorted {
+        let mut k = r.values.clone();
+        k.remove(xi);
+        match groups.iter_mut().find(|(g, _)| *g == k) {
+            Some((_, v)) => v.push(r),
+            None => groups.push((k, vec![r])),
+        }
+    }
+    const MAX_GROUPS: usize = 10;
+    groups.truncate(MAX_GROUPS);
+    let sf = records
+        .iter()
+        .filter_map(|r| Some(r.metrics.as_ref()?.dynamic.as_ref()?.safety_factor))
+        .next();
+    let rig = records.iter().any(|r| {
+        r.metrics
+            .as_ref()
+            .and_then(|m| m.dynamic.as_ref())
+            .is_some_and(|d| d.rig_ratio_error.is_some())
+    });
+    let panels = [
+        SweepPanel {
+            y_label: "gross-slip fraction (max over contacts)",
+            value: |m| m.dynamic.as_ref().map(|d| d.max_gross_slip_fraction),
+            reference: Some((
+                format!("limit {}", rec.criteria.max_slip_fraction),
+                rec.criteria.max_slip_fraction,
+            )),
+        },
+        if rig {
+            SweepPanel {
+                y_label: "log₁₀ |ω_OW / ω_ideal − 1| (rig ratio error)",
+                value: |m| {
+                    let e = m.dynamic.as_ref()?.rig_ratio_error?;
+                    Some(e.abs().max(1e-12).log10())
+                },
+                reference: None,
+            }
+        } else {
+            SweepPanel {
+                y_label: "error index E [deg]",
+                value: |m| Some(m.error_index_deg),
+                reference: None,
+            }
+        },
+        SweepPanel {
+            y_label: "min shear margin (strength / τmax)",
+            value: |m| {
+                m.dynamic
+                    .as_ref()
+                    .map(|d| d.min_shear_margin)
+                    .filter(|x| *x < 1e300)
+            },
+            reference: sf.map(|s| (format!("safety factor {s}"), s)),
+        },
+        SweepPanel {
+            y_label: "peak output-wheel torque [N·m]",
+            value: |m| m.dynamic.as_ref().map(|d| d.max_transmitted_torque_n_m),
+            reference: None,
+        },
+    ];
+    let xs: Vec<f64> = plan.axes[xi]
+        .values
+        .iter()
+        .filter_map(|v| v.as_f64())
+        .collect();
+    let (x0, x1) = range(xs.iter().cloned());
+    let chosen: Vec<f64> = rec
+        .groups
+        .iter()
+        .filter_map(|g| g.recommended.as_ref().map(|c| c.value))
+        .collect();
+    let root = BitMapBackend::new(path, (1200, 900)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let title = format!(
+        "Design study: {} cases over {}{}",
+        records.len(),
+        plan.axes[xi].path,
+        match &rec.groups.first().and_then(|g| g.recommended.as_ref()) {
+            Some(c) if rec.groups.len() == 1 => format!(
+                " — recommended {} {}",
+                c.value,
+                if plan.axes[xi].path.ends_with("_mm") {
+                    "mm"
+                } else {
+                    "N"
+                }
+            ),
+            _ => String::new(),
+        }
+    );
+    let root = root.titled(&title, ("sans-serif", 22)).map_err(|x| e(&x))?;
+    for (area, p) in root.split_evenly((2, 2)).iter().zip(&panels) {
+        let pts: Vec<Vec<(f64, f64)>> = groups
+            .iter()
+            .map(|(_, rs)| {
+                rs.iter()
+                    .filter_map(|r| {
+                        let x = r.values[xi].as_f64()?;
+                        let y = (p.value)(r.metrics.as_ref()?)?;
+                        y.is_finite().then_some((x, y))
+                    })
+                    .collect()
+            })
+            .collect();
+        let refs = p.reference.iter().map(|r| r.1);
+        let (y0, y1) = range(pts.iter().flatten().map(|q| q.1).chain(refs));
+        let mut chart = ChartBuilder::on(area)
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|x| e(&x))?;
+        chart
+            .configure_mesh()
+            .x_desc(plan.axes[xi].path.as_str())
+            .y_desc(p.y_label)
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(|x| e(&x))?;
+        for (gi, ((key, _), line)) in groups.iter().zip(&pts).enumerate() {
+            let color = Palette99::pick(gi).to_rgba();
+            let label = if key.is_empty() {
+                "cases".to_string()
+            } else {
+                plan.axes
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, _)| *i != xi)
+                    .zip(key)
+                    .map(|((_, a), v)| format!("{}={v}", a.path))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            };
+            chart
+                .draw_series(LineSeries::new(line.iter().cloned(), color.stroke_width(2)))
+                .map_err(|x| e(&x))?
+                .label(label)
+                .legend(move |(lx, ly)| {
+                    PathElement::new(vec![(lx, ly), (lx + 20, ly)], color.stroke_width(2))
+                });
+            chart
+                .draw_series(line.iter().map(|&q| Circle::new(q, 3, color.filled())))
+                .map_err(|x| e(&x))?;
+        }
+        if let Some((label, y)) = &p.reference {
+            let red = RED.to_rgba();
+            chart
+                .draw_series(LineSeries::new(
+                    vec![(x0, *y), (x1, *y)],
+                    red.stroke_width(1),
+                ))
+                .map_err(|x| e(&x))?
+                .label(label.clone())
+                .legend(move |(lx, ly)| {
+                    PathElement::new(vec![(lx, ly), (lx + 20, ly)], red.stroke_width(1))
+                });
+        }
+        for &c in &chosen {
+            let green = Palette99::pick(1).to_rgba();
+            let dashes: Vec<PathElement<(f64, f64)>> = (0..20)
+                .filter(|i| i % 2 == 0)
+                .map(|i| {
+                    let a = y0 + (y1 - y0) * i as f64 / 20.0;
+                    let b = y0 + (y1 - y0) * (i + 1) as f64 / 20.0;
+                    PathElement::new(vec![(c, a), (c, b)], green.stroke_width(2))
+                })
+                .collect();
+            chart.draw_series(dashes).map_err(|x| e(&x))?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(|x| e(&x))?;
+    }
+    root.present().map_err(|x| e(&x))?;
+    Ok(true)
+}

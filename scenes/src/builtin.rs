@@ -15,6 +15,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../builtin/gear/rig-alpha60.toml"),
     ),
     (
+        "gear/rig-loaded",
+        include_str!("../builtin/gear/rig-loaded.toml"),
+    ),
+    (
         "gear/rig-overload",
         include_str!("../builtin/gear/rig-overload.toml"),
     ),
@@ -50,10 +54,38 @@ pub fn builtin_path(name: &str) -> String {
     format!("scenes/builtin/{name}.toml")
 }
 
+/// A scene's text and where it came from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneSource {
+    /// Shipped name or the path given.
+    pub name: String,
+    /// File named in messages.
+    pub file: String,
+    /// The TOML text.
+    pub text: String,
+}
+
+impl SceneSource {
+    /// Parses and validates the text.
+    pub fn parse(&self) -> Result<Scene, SceneError> {
+        Scene::parse(&self.name, &self.file, &self.text)
+    }
+}
+
 /// Loads `arg`: a shipped scene's name (`paper/sim4`) or a path to a scene file.
 pub fn load(arg: &str) -> Result<Scene, SceneError> {
+    read_source(arg)?.parse()
+}
+
+/// Reads `arg`'s text without validating it: a shipped scene's name or a path to a scene file
+/// (at most [`MAX_SCENE_BYTES`], UTF-8).
+pub fn read_source(arg: &str) -> Result<SceneSource, SceneError> {
     if let Some((name, src)) = BUILTIN.iter().find(|(n, _)| *n == arg) {
-        return Scene::parse(name, &builtin_path(name), src);
+        return Ok(SceneSource {
+            name: name.to_string(),
+            file: builtin_path(name),
+            text: src.to_string(),
+        });
     }
     let whole = |message: String| SceneError {
         file: arg.to_string(),
@@ -85,7 +117,11 @@ pub fn load(arg: &str) -> Result<Scene, SceneError> {
             e.utf8_error().valid_up_to()
         ))
     })?;
-    Scene::parse(arg, arg, &src)
+    Ok(SceneSource {
+        name: arg.into(),
+        file: arg.into(),
+        text: src,
+    })
 }
 
 /// One-line description of a shipped scene.

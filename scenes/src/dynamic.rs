@@ -80,6 +80,7 @@ pub(crate) fn validate(
     };
     p.contact.material = material.clone();
     p.contact.mu = nonneg("mu", d.mu, 0.1)?;
+    p.contact.gross_slip_creepage = pos("gross_slip_creepage", d.gross_slip_creepage, 0.01)?;
     p.shaft.stiffness_n_m_per_rad = pos(
         "shaft_stiffness_n_m_per_rad",
         d.shaft_stiffness_n_m_per_rad,

@@ -10,7 +10,8 @@ pub mod error;
 pub mod locate;
 pub mod scene;
 pub mod schema;
+pub mod sweep;
 
-pub use builtin::{load, BUILTIN};
+pub use builtin::{load, read_source, SceneSource, BUILTIN};
 pub use error::SceneError;
 pub use scene::{ArmSetup, Check, Expectation, Scene};

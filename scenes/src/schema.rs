@@ -78,7 +78,7 @@ pub enum PlantKind {
     /// The kinematic model (8)–(10).
     #[default]
     Kinematic,
-    /// The rigid-body plant with Hertz contacts (not yet available).
+    /// The rigid-body plant with Hertz contacts.
     Dynamic,
 }
 
@@ -264,6 +264,9 @@ pub struct DynamicSpec {
     pub spacer_mm: Option<f64>,
     /// Friction coefficient μ (default 0.1).
     pub mu: Option<f64>,
+    /// Creepage (slip speed / rolling speed) above which a sliding contact counts as gross
+    /// slip (default 0.01).
+    pub gross_slip_creepage: Option<f64>,
     /// Shaft torsional stiffness [N·m/rad] (default 20).
     pub shaft_stiffness_n_m_per_rad: Option<f64>,
     /// Shaft damping [N·m·s/rad] (default 2e-3).

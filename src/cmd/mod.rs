@@ -4,6 +4,7 @@ pub mod check;
 pub mod contact;
 pub mod run;
 pub mod scenes;
+pub mod sweep;
 
 use crate::Failure;
 use anyhow::anyhow;

@@ -183,11 +183,12 @@ pub fn print_human(s: &RunSummary) {
                 .iter()
                 .map(|c| {
                     format!(
-                        "{} {:.1} N, slip {:.2e} m/s ({:.0} % sliding), μ-use {:.2}",
+                        "{} {:.1} N, slip {:.2e} m/s ({:.0} % at the friction limit, {:.1} % gross slip), μ-use {:.2}",
                         c.name,
                         c.max_normal_force_n,
                         c.max_slip_speed_mps,
                         100.0 * c.slip_fraction,
+                        100.0 * c.gross_slip_fraction,
                         c.max_traction_ratio
                     )
                 })

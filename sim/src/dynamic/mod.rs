@@ -47,6 +47,10 @@ use rapier3d_f64::math::{Rotation, Vector};
 use rapier3d_f64::prelude::*;
 use stats::{ContactStats, DynamicReport, GearStats, MotorStats, RigStats, CONTACT_NAMES};
 
+/// Slowest slip that counts as gross slip [m/s]: below it a contact creeps, even when its
+/// rolling speed is near zero (start-up, reversal).
+pub const GROSS_SLIP_MIN_SPEED_MPS: f64 = 1e-3;
+
 const IW: usize = 0;
 const OW1: usize = 2;
 const OW2: usize = 3;
@@ -610,11 +614,15 @@ impl DynamicPlant {
     }
 
     /// Stage 1: the five contact forces of every gear.
+    ///
+    /// A sliding step counts as gross slip when the slip speed exceeds both the gross-slip
+    /// creepage times the rolling speed and [`GROSS_SLIP_MIN_SPEED_MPS`].
     fn contacts(&mut self, dt: f64) {
         let r_b = self.p.gear.ball_radius_m;
         let r_w = self.p.gear.wheel_radius_m;
         let rim = self.p.gear.rim;
         let c_hc = self.p.contact.hunt_crossley_s_per_m;
+        let gross = self.p.contact.gross_slip_creepage;
         let strength = self.p.contact.material.shear_strength_pa;
         for (gi, gear) in self.gears.iter_mut().enumerate() {
             let mut forces = [(Vector::ZERO, Vector::ZERO, Vector::ZERO); 5]; // (F on ball, point, M on ball)
@@ -667,9 +675,14 @@ impl DynamicPlant {
                     st.max_slip_speed_mps = st.max_slip_speed_mps.max(tr.slip_speed);
                     if tr.sliding {
                         st.slip_time_s += dt;
+                        if tr.slip_speed > (gross * kin.rolling_speed).max(GROSS_SLIP_MIN_SPEED_MPS)
+                        {
+                            st.gross_time_s += dt;
+                        }
                     }
                     st.max_traction_ratio = st.max_traction_ratio.max(tr.utilisation);
                     st.max_traction_n = st.max_traction_n.max(tr.force[0].hypot(tr.force[1]));
+                    st.max_torque_n_m = st.max_torque_n_m.max(tr.force[0].abs() * r_w);
                     self.extra[e] = normal;
                     self.extra[e + 1] = tr.slip_speed;
                     vis.point = p.to_array();
@@ -797,13 +810,18 @@ impl DynamicPlant {
         };
         for (i, g) in self.gears.iter().enumerate() {
             let mut contacts = Vec::new();
-            for s in &g.stats {
+            for (k, s) in g.stats.iter().enumerate() {
                 let mut s = s.clone();
+                if k == OW1 || k == OW2 {
+                    r.max_transmitted_torque_n_m =
+                        r.max_transmitted_torque_n_m.max(s.max_torque_n_m);
+                }
                 s.finish();
                 r.max_normal_force_n = r.max_normal_force_n.max(s.max_normal_force_n);
                 r.max_tau_max_pa = r.max_tau_max_pa.max(s.max_tau_max_pa);
                 r.min_shear_margin = r.min_shear_margin.min(s.min_shear_margin);
                 r.max_slip_fraction = r.max_slip_fraction.max(s.slip_fraction);
+                r.max_gross_slip_fraction = r.max_gross_slip_fraction.max(s.gross_slip_fraction);
                 r.max_traction_ratio = r.max_traction_ratio.max(s.max_traction_ratio);
                 contacts.push(s);
             }
@@ -997,11 +1015,17 @@ impl Plant for DynamicPlant {
         self.springs();
         self.shafts();
         if let Some(r) = self.p.rig {
-            // Load torque opposing OW₁'s nominal rotation (sign of ρ cos α).
+            // Load torque opposing OW₁'s nominal rotation (sign of ρ cos α), ramped in with ρ
+            // as a brake is applied on a real rig.
             let w = &self.gears[0].wheels[OW1];
             let a = *self.world.bodies[w.body].rotation() * Vector::X;
             let dir = (r.input_speed_radps * r.alpha_rad.cos()).signum();
-            self.world.bodies[w.body].add_torque(-a * (r.load_torque_n_m * dir), false);
+            let ramp = if r.ramp_s > 0.0 {
+                (self.t / r.ramp_s).min(1.0)
+            } else {
+                1.0
+            };
+            self.world.bodies[w.body].add_torque(-a * (r.load_torque_n_m * dir * ramp), false);
         }
         let t_forces = clock.elapsed();
         self.world.integration_parameters.dt = dt;

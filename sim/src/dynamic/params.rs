@@ -59,6 +59,11 @@ pub struct ContactParams {
     pub hunt_crossley_s_per_m: f64,
     /// Bristle damping time τ_d [s].
     pub bristle_damping_s: f64,
+    /// Creepage above which a sliding contact counts as in gross slip: slip speed >
+    /// max(this × rolling speed, 1 mm/s). Spin alone saturates the friction budget of the
+    /// equator wheels while their translational creep stays ~1e-4, so "budget exhausted" is
+    /// not by itself slip that costs transmission accuracy.
+    pub gross_slip_creepage: f64,
 }
 
 impl Default for ContactParams {
@@ -68,6 +73,7 @@ impl Default for ContactParams {
             mu: 0.1,
             hunt_crossley_s_per_m: 0.5,
             bristle_damping_s: 2e-6,
+            gross_slip_creepage: 0.01,
         }
     }
 }
@@ -156,7 +162,7 @@ pub struct RigParams {
     pub input_speed_radps: f64,
     /// Load torque on OW₁ opposing its rotation [N·m].
     pub load_torque_n_m: f64,
-    /// Time over which ρ ramps up from 0 [s].
+    /// Time over which ρ and the load ramp up from 0 [s].
     pub ramp_s: f64,
 }
 

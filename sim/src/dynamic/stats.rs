@@ -18,14 +18,21 @@ pub struct ContactStats {
     pub min_shear_margin: f64,
     /// max slip speed (creep or gross slip) [m/s].
     pub max_slip_speed_mps: f64,
-    /// Fraction of the run spent in gross sliding.
+    /// Fraction of the run with the friction budget exhausted (force and spin together).
     pub slip_fraction: f64,
+    /// Fraction of the run in gross slip: budget exhausted and slip speed above the gross-slip
+    /// creepage times the rolling speed.
+    pub gross_slip_fraction: f64,
     /// max traction/(μN) (friction-budget use, incl. spin).
     pub max_traction_ratio: f64,
     /// max tangential force [N].
     pub max_traction_n: f64,
+    /// max torque the rolling-direction traction puts about the wheel's axle, |F_roll| r_w [N·m].
+    pub max_torque_n_m: f64,
     #[serde(skip)]
     pub(crate) slip_time_s: f64,
+    #[serde(skip)]
+    pub(crate) gross_time_s: f64,
     #[serde(skip)]
     pub(crate) time_s: f64,
 }
@@ -40,11 +47,15 @@ impl ContactStats {
     }
 
     pub(crate) fn finish(&mut self) {
-        self.slip_fraction = if self.time_s > 0.0 {
-            self.slip_time_s / self.time_s
-        } else {
-            0.0
+        let frac = |t: f64| {
+            if self.time_s > 0.0 {
+                t / self.time_s
+            } else {
+                0.0
+            }
         };
+        self.slip_fraction = frac(self.slip_time_s);
+        self.gross_slip_fraction = frac(self.gross_time_s);
         if !self.min_shear_margin.is_finite() {
             self.min_shear_margin = f64::MAX;
         }
@@ -134,10 +145,14 @@ pub struct DynamicReport {
     pub max_tau_max_pa: f64,
     /// Smallest shear margin over all contacts.
     pub min_shear_margin: f64,
-    /// Largest slip fraction over all contacts.
+    /// Largest budget-exhausted fraction over all contacts.
     pub max_slip_fraction: f64,
+    /// Largest gross-slip fraction over all contacts.
+    pub max_gross_slip_fraction: f64,
     /// Largest friction-budget use over all contacts.
     pub max_traction_ratio: f64,
+    /// Largest torque an output wheel (OW₁, OW₂) took from its ball [N·m].
+    pub max_transmitted_torque_n_m: f64,
     /// The test rig's ratio, when the plant is the rig.
     pub rig: Option<RigStats>,
 }
