@@ -40,3 +40,6 @@ pub enum SweepError {
     #[error("scene: {0}")]
     Scene(String),
 }
+
+#[cfg(test)]
+mod tests;

@@ -99,7 +99,7 @@ impl Axis {
                     )))
                 }
             };
-            if !(step > 0.0) || hi < lo {
+            if step <= 0.0 || hi < lo {
                 return Err(bad(format!("`{spec}`: needs STEP > 0 and TO ≥ FROM")));
             }
             let n = ((hi - lo) / step + 1e-9).floor() as usize + 1;

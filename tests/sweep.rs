@@ -1,0 +1,404 @@
+//! Design studies through the CLI: the recommended preload against the friction limit,
+//! determinism across --jobs and shards, failed and invalid cases, bad --set, interrupt and
+//! --resume.
+
+use assert_cmd::Command;
+use serde_json::Value as Json;
+use std::path::{Path, PathBuf};
+
+fn nhsim() -> Command {
+    Command::cargo_bin("nhsim").unwrap()
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn json(p: &Path) -> Json {
+    serde_json::from_str(&read(p)).unwrap()
+}
+
+/// Rows of sweep.csv as (header → cell) maps.
+fn rows(dir: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    let text = read(&dir.join("sweep.csv"));
+    let mut lines = text.lines();
+    let head: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    lines
+        .map(|l| {
+            // No quoted cells in these studies except the error column, which is last.
+            let cells: Vec<&str> = l.splitn(head.len(), ',').collect();
+            head.iter()
+                .cloned()
+                .zip(cells.iter().map(|c| c.to_string()))
+                .collect()
+        })
+        .collect()
+}
+
+fn num(row: &std::collections::HashMap<String, String>, k: &str) -> f64 {
+    row[k]
+        .parse()
+        .unwrap_or_else(|_| panic!("{k} = `{}` is not a number", row[k]))
+}
+
+/// gear/rig-loaded holds 0.02 N·m on OW₁. Coulomb: OW₁ can transmit μ N_OW₁ r_O, and its
+/// normal force is ≈ 0.79 of the preload (the gear's geometry), so below
+/// 0.02 / (0.1 · 0.01 · 0.79) ≈ 25 N it must slip grossly and the ratio collapses; well
+/// above it the ratio holds to creep (< 0.5 %). The recommendation is the first swept value
+/// that holds: 30 N is marginal (≈1 % creep), so 30 or 40 N.
+#[test]
+fn preload_study_recommends_the_smallest_preload_that_holds_the_load() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("study");
+    let a = nhsim()
+        .args([
+            "sweep",
+            "gear/rig-loaded",
+            "--set",
+            "gear.preload_n=10:70:10",
+            "--jobs",
+            "2",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success();
+    let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    let r = json(&out.join("recommendation.json"));
+    let chosen = r["groups"][0]["recommended"]["value"].as_f64().unwrap();
+    assert!(chosen == 30.0 || chosen == 40.0, "recommended {chosen} N");
+    assert!(stdout.contains(&format!("recommended dynamic.preload_n = {chosen} N")));
+    let limit_n = 0.02 / (0.1 * 0.01 * 0.79);
+    for row in rows(&out) {
+        assert_eq!(row["status"], "ok");
+        let p = num(&row, "dynamic.preload_n");
+        let slip = num(&row, "max_gross_slip_fraction");
+        let ratio = num(&row, "rig_ratio_error");
+        if p < limit_n {
+            assert!(
+                slip > 0.5 && ratio.abs() > 0.5,
+                "{p} N: slip {slip}, ratio {ratio}"
+            );
+        }
+        if p >= chosen {
+            assert!(slip <= 0.001, "{p} N: slip {slip}");
+            assert!(num(&row, "min_shear_margin") >= 1.0);
+        }
+        if p >= 40.0 {
+            assert!(ratio.abs() < 5e-3, "{p} N: ratio error {ratio}");
+        }
+        assert!(
+            (num(&row, "max_normal_force_n") / p - 1.0).abs() < 0.3,
+            "{p} N"
+        );
+    }
+    // Shear margin falls as the preload rises (τ_max ∝ p₀ ∝ N^{1/3}).
+    let m: Vec<f64> = rows(&out)
+        .iter()
+        .map(|r| num(r, "min_shear_margin"))
+        .collect();
+    assert!(m.windows(2).all(|w| w[1] < w[0]), "{m:?}");
+    let cases = std::fs::read_dir(out.join("cases")).unwrap().count();
+    assert_eq!(cases, 7);
+    assert!(out.join("cases/0003/summary.json").is_file());
+    let png = std::fs::read(out.join("sweep.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+}
+
+#[test]
+fn nothing_qualifies_says_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s");
+    nhsim()
+        .args([
+            "sweep",
+            "gear/rig-loaded",
+            "--set",
+            "dynamic.preload_n=10,20",
+            "--no-plot",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicates::str::contains(
+            "no recommended dynamic.preload_n",
+        ));
+    let r = json(&out.join("recommendation.json"));
+    assert!(r["groups"][0]["recommended"].is_null());
+    let reason = r["groups"][0]["reason"].as_str().unwrap();
+    assert!(reason.contains("10…20 N slips"), "{reason}");
+}
+
+fn study(out: &Path, extra: &[&str]) {
+    nhsim()
+        .args([
+            "sweep",
+            "gear/rig-loaded",
+            "--set",
+            "dynamic.preload_n=20,40",
+            "--set",
+            "rig.alpha_deg=0,45",
+            "--no-plot",
+            "--out",
+        ])
+        .arg(out)
+        .args(extra)
+        .assert()
+        .success();
+}
+
+fn strip_wall(mut j: Json) -> Json {
+    let o = j.as_object_mut().unwrap();
+    o.remove("wall_s");
+    o.remove("real_time_factor");
+    j
+}
+
+#[test]
+fn results_are_identical_whatever_the_jobs_and_shards() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |n: &str| -> PathBuf { dir.path().join(n) };
+    study(&d("one"), &["--jobs", "1"]);
+    study(&d("two"), &["--jobs", "2"]);
+    study(&d("s1"), &["--shard", "1/3", "--jobs", "1"]);
+    study(&d("s2"), &["--shard", "2/3", "--jobs", "2"]);
+    study(&d("s3"), &["--shard", "3/3"]);
+    // A shard holds cases i with i mod 3 = k − 1.
+    let ids = |p: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(p.join("cases"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(ids(&d("s1")), ["0000", "0003"]);
+    assert_eq!(ids(&d("s2")), ["0001"]);
+    // Merging two of three shards is an error that names the missing case.
+    nhsim()
+        .arg("sweep-merge")
+        .arg(d("s1"))
+        .arg(d("s2"))
+        .arg("--out")
+        .arg(d("bad"))
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("0002"));
+    nhsim()
+        .arg("sweep-merge")
+        .arg(d("s1"))
+        .arg(d("s2"))
+        .arg(d("s3"))
+        .args(["--no-plot", "--out"])
+        .arg(d("merged"))
+        .assert()
+        .success();
+    let table = read(&d("one").join("sweep.csv"));
+    assert_eq!(table.lines().count(), 5);
+    for other in ["two", "merged"] {
+        assert_eq!(table, read(&d(other).join("sweep.csv")), "{other}");
+        assert_eq!(
+            read(&d("one").join("recommendation.json")),
+            read(&d(other).join("recommendation.json")),
+            "{other}"
+        );
+    }
+    for id in ["0000", "0001", "0002", "0003"] {
+        let s = |n: &str| strip_wall(json(&d(n).join("cases").join(id).join("summary.json")));
+        assert_eq!(s("one"), s("two"), "case {id}");
+        assert_eq!(s("one"), s("merged"), "case {id}");
+    }
+    // A study directory refuses a different study.
+    nhsim()
+        .args([
+            "sweep",
+            "gear/rig-loaded",
+            "--set",
+            "dynamic.preload_n=30",
+            "--out",
+        ])
+        .arg(d("one"))
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("holds a different study"));
+}
+
+#[test]
+fn failed_and_invalid_cases_are_recorded_and_the_study_goes_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s");
+    // dt = 2e-4 s is far past the explicit limit of the steel contacts: the ball is ejected.
+    nhsim()
+        .args([
+            "sweep",
+            "gear/rig",
+            "--set",
+            "dynamic.dt_s=1e-5,2e-4",
+            "--no-plot",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success();
+    let r = rows(&out);
+    assert_eq!(r[0]["status"], "ok");
+    assert_eq!(r[1]["status"], "failed");
+    assert!(r[1]["error"].contains("ball"), "{}", r[1]["error"]);
+    assert!(r[1]["error"].contains("t ="), "{}", r[1]["error"]);
+    assert!(r[1]["error_index_deg"].is_empty());
+    let case = json(&out.join("cases/0001/case.json"));
+    assert_eq!(case["status"], "failed");
+    assert!(!out.join("cases/0001/summary.json").exists());
+
+    // 250 N is above the allowable 191 N: that case's scene is invalid, the other runs.
+    let out = dir.path().join("v");
+    let a = nhsim()
+        .args([
+            "sweep",
+            "gear/rig",
+            "--set",
+            "dynamic.preload_n=50,250",
+            "--no-plot",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success();
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("1 of 2 cases are invalid"), "{err}");
+    let r = rows(&out);
+    assert_eq!(r[0]["status"], "ok");
+    assert_eq!(r[1]["status"], "invalid");
+    assert!(
+        r[1]["error"].contains("dynamic.preload_n"),
+        "{}",
+        r[1]["error"]
+    );
+    assert!(r[1]["error"].contains("rig.toml"), "{}", r[1]["error"]);
+}
+
+/// Runs `nhsim sweep ARGS` expecting exit 2 before any case: stderr must contain each needle.
+fn refused(args: &[&str], needles: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let a = nhsim()
+        .arg("sweep")
+        .args(args)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(2);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    for n in needles {
+        assert!(err.contains(n), "`{n}` not in: {err}");
+    }
+    assert!(!out.join("cases").exists(), "cases ran for {args:?}");
+}
+
+#[test]
+fn bad_set_is_refused_before_any_case_runs() {
+    refused(
+        &["gear/rig", "--set", "dynamic.preload=10:50:10"],
+        &["dynamic.preload", "not a scene field", "dynamic.preload_n"],
+    );
+    refused(
+        &["gear/rig", "--set", "dynamic.preload_n=ten"],
+        &["dynamic.preload_n", "not a finite number"],
+    );
+    refused(
+        &["gear/rig", "--set", "dynamic.preload_n=50:10:10"],
+        &["TO ≥ FROM"],
+    );
+    refused(
+        &["gear/rig", "--set", "dynamic.preload_n=10:50:0"],
+        &["STEP > 0"],
+    );
+    refused(
+        &["gear/rig", "--set", "dynamic.flat_rim=1"],
+        &["not true or false"],
+    );
+    refused(
+        &["gear/rig", "--set", "manipulator.k[0]=1"],
+        &["no `manipulator` table"],
+    );
+    refused(
+        &["paper/sim1", "--set", "manipulator.k[7]=1"],
+        &["index 7 is out of range"],
+    );
+    refused(&["paper/sim1", "--set", "manipulator.k=1"], &["is a list"]);
+    refused(
+        &[
+            "gear/rig",
+            "--set",
+            "dynamic.preload_n=50",
+            "--shard",
+            "3/2",
+        ],
+        &["`3/2`: expected K/N"],
+    );
+    refused(
+        &["gear/rig", "--set", "dynamic.wheel_radius_m=-1,0"],
+        &["every case is invalid", "dynamic.wheel_radius_m"],
+    );
+}
+
+#[test]
+fn an_interrupted_study_resumes_where_it_stopped() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s");
+    let args = [
+        "sweep",
+        "gear/rig-loaded",
+        "--set",
+        "dynamic.preload_n=30:80:10",
+        "--jobs",
+        "1",
+        "--no-plot",
+    ];
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("nhsim"))
+        .args(args)
+        .arg("--out")
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let first = out.join("cases/0000/case.json");
+    let t0 = std::time::Instant::now();
+    while !first.exists() && t0.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(first.exists(), "no case finished in 120 s");
+    let ok = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(ok.success());
+    assert_eq!(child.wait().unwrap().code(), Some(130));
+    let done: Vec<_> = (0..6)
+        .filter(|i| out.join(format!("cases/{i:04}/case.json")).exists())
+        .collect();
+    assert!(!done.is_empty() && done.len() < 6, "done: {done:?}");
+    assert!(!out.join("sweep.csv").exists());
+    let a = nhsim()
+        .args(args)
+        .arg("--out")
+        .arg(&out)
+        .arg("--resume")
+        .assert()
+        .success();
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(
+        err.contains(&format!("{} already done", done.len())),
+        "{err}"
+    );
+    let fresh = dir.path().join("fresh");
+    nhsim()
+        .args(args)
+        .arg("--out")
+        .arg(&fresh)
+        .assert()
+        .success();
+    assert_eq!(read(&out.join("sweep.csv")), read(&fresh.join("sweep.csv")));
+}
