@@ -108,6 +108,10 @@ pub struct RunArgs {
     /// Plant to run on (default: the scene's `simulation.plant`).
     #[arg(long, value_enum)]
     pub plant: Option<PlantArg>,
+    /// Integrate the dynamic plant the reference way: every body in rapier at one time step
+    /// (about 10× slower than the default multirate integrator, same physics).
+    #[arg(long)]
+    pub exact: bool,
     /// Output directory (default: out/<scene name>).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -136,6 +140,10 @@ pub struct RunArgs {
 pub struct CheckArgs {
     /// Scenes to check (default: every shipped scene with [expect] entries).
     pub scenes: Vec<String>,
+    /// Integrate the dynamic plant the reference way: every body in rapier at one time step
+    /// (about 10× slower than the default multirate integrator, same physics).
+    #[arg(long)]
+    pub exact: bool,
 }
 
 /// `nhsim sweep`.
@@ -168,6 +176,11 @@ pub struct SweepArgs {
     /// Plant to run on (default: each case's `simulation.plant`).
     #[arg(long, value_enum)]
     pub plant: Option<PlantArg>,
+    /// Integrate the dynamic plant the reference way: every body in rapier at one time step
+    /// (about 10× slower than the default multirate integrator, same physics).
+    #[arg(long)]
+    pub exact: bool,
+
     /// Largest fraction of the run a contact may spend in gross sliding and still count as
     /// "no gross slip" for the recommendation.
     #[arg(long, value_name = "F", default_value_t = 0.001)]

@@ -156,3 +156,23 @@ fn feedback_scene_on_the_dynamic_plant_shows_its_saturation() {
     assert!(d.motors[0].speed_clamped_fraction > 0.0);
     assert!(s.error_index_deg.is_finite());
 }
+
+/// The multirate integrator (the rig's default) against the reference one: the same ratio
+/// error to 10 % of itself plus 5e-6 (it is 4e-5 … 4e-4 here), with and without spin at OW₁.
+#[test]
+fn multirate_rig_ratio_matches_the_exact_integrator() {
+    for alpha in ["0.0", "30.0", "60.0"] {
+        let base = src("gear/rig").replace("alpha_deg = 30.0", &format!("alpha_deg = {alpha}"));
+        let exact = base.replace(
+            "preload_n = 50.0",
+            "preload_n = 50.0\nintegrator = \"exact\"",
+        );
+        let a = rig_ratio_error(&run_src("gear/rig", &base, PlantKind::Dynamic));
+        let b = rig_ratio_error(&run_src("gear/rig", &exact, PlantKind::Dynamic));
+        eprintln!("α = {alpha}°: ratio error multirate {a:+.3e}, exact {b:+.3e}");
+        assert!(
+            (a - b).abs() < 0.1 * b.abs() + 5e-6,
+            "α = {alpha}°: {a} vs {b}"
+        );
+    }
+}

@@ -127,6 +127,17 @@ impl TractionLaw {
         8.0 * self.moduli.g_star * patch.c()
     }
 
+    /// Relaxation lengths λ = G c² C₁₁/k_t (rolling) and G c² C₂₂/k_t (lateral) [m].
+    pub fn relaxation_lengths(&self, patch: &Patch) -> [f64; 2] {
+        let c = patch.c();
+        let g = self.moduli.g_combined;
+        let kt = self.tangential_stiffness(patch);
+        [
+            g * c * c * self.creep.c11 / kt,
+            g * c * c * self.creep.c22 / kt,
+        ]
+    }
+
     /// Torsional stiffness k_θ = (16/3)Ĝc³ [N·m/rad].
     pub fn torsional_stiffness(&self, patch: &Patch) -> f64 {
         16.0 / 3.0 * self.moduli.g_series * patch.c().powi(3)

@@ -5,7 +5,7 @@ use crate::schema::{DynamicSpec, RigSpec};
 use crate::SceneError;
 use nhsim_contact::{Material, RimProfile};
 use nhsim_sim::dynamic::contact_model::GearContact;
-use nhsim_sim::dynamic::params::{DynamicParams, LinkParams, RigParams};
+use nhsim_sim::dynamic::params::{DynamicParams, Integrator, LinkParams, RigParams};
 
 /// The dynamic plant's parameters and the trace interval [s].
 pub(crate) fn validate(
@@ -48,6 +48,16 @@ pub(crate) fn validate(
     }
     p.dt_s = pos("dt_s", d.dt_s, 1e-5)?;
     v.range(&f("dt_s"), p.dt_s, 0.0, 1e-3, false)?;
+    // Multirate is the default where it is validated against the reference (the rig); arms
+    // default to the reference until the multirate joint-1 drift is resolved (README).
+    p.integrator = match d.integrator {
+        Some(crate::schema::IntegratorSpec::Exact) => Integrator::Exact,
+        Some(crate::schema::IntegratorSpec::Multirate) => Integrator::Multirate,
+        None if rig.is_some() => Integrator::Multirate,
+        None => Integrator::Exact,
+    };
+    p.link_dt_s = d.link_dt_s.unwrap_or(p.dt_s);
+    v.range(&f("link_dt_s"), p.link_dt_s, p.dt_s, 1e-3, true)?;
     p.control_period_s = pos("control_period_s", d.control_period_s, 1e-3)?;
     let trace = nonneg("trace_interval_s", d.trace_interval_s, 1e-3)?;
     p.gravity_mps2 = d.gravity_mps2.unwrap_or(9.81);

@@ -233,12 +233,28 @@ fn default_ramp() -> f64 {
     0.02
 }
 
+/// `[dynamic] integrator`.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorSpec {
+    /// Reduced coordinates for the gears, rapier for the links (fast).
+    Multirate,
+    /// Every body in rapier at one time step (the reference).
+    Exact,
+}
+
 /// `[dynamic]`: the rigid-body plant. Every key is optional; defaults are the prototype's.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DynamicSpec {
-    /// Time step [s] (default 1e-5: physical SUJ2 stiffness).
+    /// Time step [s] (default 1e-5: physical SUJ2 stiffness; of the gears when multirate).
     pub dt_s: Option<f64>,
+    /// `multirate` (gears in reduced coordinates, links every `link_dt_s`; the default for a
+    /// `[rig]` scene) or `exact` (every body in rapier at `dt_s`: the reference; the default
+    /// for an arm).
+    pub integrator: Option<IntegratorSpec>,
+    /// Time step of the links for the multirate integrator [s] (default: `dt_s`).
+    pub link_dt_s: Option<f64>,
     /// Controller period [s] (default 1e-3).
     pub control_period_s: Option<f64>,
     /// Interval between trace rows [s] (default 1e-3).

@@ -1,12 +1,15 @@
-//! Real-time factor of the dynamic plant at physical SUJ2 stiffness (dt = 1e-5 s): the one-gear
-//! rig (α = 30°, 50 N) and the three-gear arm of experiment A. Criterion reports the time per
-//! 0.01 s of simulated time; real-time factor = 0.01 s / that time.
+//! Real-time factor of the dynamic plant at physical SUJ2 stiffness, on both integrators:
+//! `exact` (every body in rapier, dt = 1e-5 s) and `multirate` (gears in reduced coordinates at
+//! dt = 1e-5 s, links in rapier every 2e-5 s). Scenes: the one-gear rig at α = 30°, 50 N and at
+//! the reference point α = 80°, 120 N; the three-gear arm of experiment A; the 4-joint
+//! prototype arm. Criterion reports the time per 0.01 s of simulated time; real-time factor =
+//! 0.01 s / that time.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nhsim_sim::chained::ChainedForm;
-use nhsim_sim::dynamic::params::{DynamicParams, RigParams};
+use nhsim_sim::dynamic::new_plant;
+use nhsim_sim::dynamic::params::{DynamicParams, Integrator, RigParams};
 use nhsim_sim::dynamic::rig::RigDrive;
-use nhsim_sim::dynamic::DynamicPlant;
 use nhsim_sim::kinematics::GearConstants;
 use nhsim_sim::plant::Plant;
 use nhsim_sim::polynomial::PolynomialSteering;
@@ -15,7 +18,7 @@ use nhsim_sim::{Configuration, Controller};
 
 const SIM_S: f64 = 0.01;
 
-fn steps(plant: &mut DynamicPlant, ctrl: &mut dyn Controller, dt: f64) {
+fn steps(plant: &mut dyn Plant, ctrl: &mut dyn Controller, dt: f64) {
     let n = (SIM_S / dt).round() as usize;
     for _ in 0..n {
         let t = plant.time();
@@ -25,54 +28,79 @@ fn steps(plant: &mut DynamicPlant, ctrl: &mut dyn Controller, dt: f64) {
     }
 }
 
+fn with(mut p: DynamicParams, integrator: Integrator) -> DynamicParams {
+    p.integrator = integrator;
+    p
+}
+
+fn arm(
+    k: &[f64],
+    from_deg: f64,
+    to_deg: f64,
+    u1_max: f64,
+) -> (DynamicParams, Configuration, PolynomialSteering) {
+    let form = ChainedForm::new(GearConstants::new(k).unwrap());
+    let n = k.len();
+    let x0 = Configuration::new(&vec![from_deg.to_radians(); n], 0.0);
+    let goal = Configuration::new(&vec![to_deg.to_radians(); n], 20.0);
+    let ctrl =
+        PolynomialSteering::new(form, goal, 10.0, Some(TimeScaling::Uniform { u1_max })).unwrap();
+    (DynamicParams::prototype_arm(k, 50.0), x0, ctrl)
+}
+
 fn dynamic(c: &mut Criterion) {
     let mut g = c.benchmark_group("dynamic_plant_10ms_simulated");
     g.sample_size(10);
-    let rig = RigParams {
-        alpha_rad: 30f64.to_radians(),
-        input_speed_radps: 10.0,
-        load_torque_n_m: 0.0005,
-        ramp_s: 0.0,
-    };
-    let p = DynamicParams::prototype_rig(rig, 50.0);
-    let x = Configuration::new(&[rig.alpha_rad], 0.0);
-    let mut plant = DynamicPlant::new(p, &x).unwrap();
-    let mut drive = RigDrive {
-        input_speed_radps: 10.0,
-        ramp_s: 0.0,
-        duration_s: 1e9,
-    };
-    g.bench_function("gear_rig", |b| {
-        b.iter(|| steps(&mut plant, &mut drive, 1e-5))
-    });
-
-    let kk = [0.1, 0.1, 1.0];
-    let form = ChainedForm::new(GearConstants::new(&kk).unwrap());
-    let x0 = Configuration::new(&[-20f64.to_radians(); 3], 0.0);
-    let goal = Configuration::new(&[20f64.to_radians(); 3], 20.0);
-    let mut ctrl = PolynomialSteering::new(
-        form,
-        goal,
-        10.0,
-        Some(TimeScaling::Uniform { u1_max: 0.3141 }),
-    )
-    .unwrap();
-    let mut arm = DynamicPlant::new(DynamicParams::prototype_arm(&kk, 50.0), &x0).unwrap();
-    g.bench_function("paper_expA_three_gears", |b| {
-        b.iter(|| steps(&mut arm, &mut ctrl, 1e-5))
-    });
-    g.finish();
-    for (name, pl) in [("gear_rig", &plant), ("paper_expA_three_gears", &arm)] {
-        let st = pl.stage_seconds();
-        let total: f64 = st.iter().sum();
-        println!(
-            "{name}: time per stage — contacts {:.0} %, springs/shafts/loads {:.0} %, rapier step {:.0} %, sensors/guards {:.0} %",
-            100.0 * st[0] / total,
-            100.0 * st[1] / total,
-            100.0 * st[2] / total,
-            100.0 * st[3] / total
-        );
+    for integrator in [Integrator::Exact, Integrator::Multirate] {
+        let tag = match integrator {
+            Integrator::Exact => "exact",
+            Integrator::Multirate => "multirate",
+        };
+        for (name, alpha_deg, preload) in
+            [("gear_rig", 30.0, 50.0), ("gear_rig_a80_120N", 80.0, 120.0)]
+        {
+            let rig = RigParams {
+                alpha_rad: f64::to_radians(alpha_deg),
+                input_speed_radps: 10.0,
+                load_torque_n_m: 0.0005,
+                ramp_s: 0.0,
+            };
+            let p = with(DynamicParams::prototype_rig(rig, preload), integrator);
+            let x = Configuration::new(&[rig.alpha_rad], 0.0);
+            let mut plant = new_plant(p, &x).unwrap();
+            let mut drive = RigDrive {
+                input_speed_radps: 10.0,
+                ramp_s: 0.0,
+                duration_s: 1e9,
+            };
+            g.bench_function(format!("{name}/{tag}"), |b| {
+                b.iter(|| steps(plant.as_mut(), &mut drive, 1e-5))
+            });
+        }
+        for (name, k, from, to, u1) in [
+            (
+                "paper_expA_three_gears",
+                &[0.1, 0.1, 1.0][..],
+                -20.0,
+                20.0,
+                0.3141,
+            ),
+            (
+                "paper_proto4_four_gears",
+                &[0.1, 0.1, 0.1, 1.0][..],
+                -10.0,
+                10.0,
+                1.0,
+            ),
+        ] {
+            let (p, x0, mut ctrl) = arm(k, from, to, u1);
+            let mut plant = new_plant(with(p, integrator), &x0).unwrap();
+            g.bench_function(format!("{name}/{tag}"), |b| {
+                b.iter(|| steps(plant.as_mut(), &mut ctrl, 1e-5))
+            });
+        }
     }
+    g.finish();
 }
 
 criterion_group!(benches, dynamic);

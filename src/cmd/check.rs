@@ -1,6 +1,6 @@
 //! `nhsim check [SCENE…]`: run scenes and judge their `[expect]` entries.
 
-use super::{load_scene, simulate};
+use super::{load_scene, make_exact, simulate};
 use crate::cli::CheckArgs;
 use crate::Failure;
 use nhsim_scenes::{Check, BUILTIN};
@@ -46,7 +46,10 @@ pub fn main(a: CheckArgs) -> Result<(), Failure> {
     let mut failed = 0;
     let mut checked = 0;
     for name in &names {
-        let scene = load_scene(name)?;
+        let mut scene = load_scene(name)?;
+        if a.exact {
+            make_exact(&mut scene);
+        }
         if scene.expect.is_empty() {
             if !a.scenes.is_empty() {
                 println!("{name}: no [expect] entries");

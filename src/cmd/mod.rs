@@ -10,7 +10,7 @@ use crate::Failure;
 use anyhow::anyhow;
 use nhsim_scenes::schema::PlantKind;
 use nhsim_scenes::Scene;
-use nhsim_sim::dynamic::DynamicPlant;
+use nhsim_sim::dynamic::new_plant;
 use nhsim_sim::kinematic_plant::KinematicPlant;
 use nhsim_sim::metrics::{error_index_deg, RunMetrics, RunSummary};
 use nhsim_sim::plant::Plant;
@@ -44,10 +44,8 @@ pub fn simulate(
                 .ok_or_else(|| input("a [rig] scene runs on the dynamic plant only".into()))?;
             Box::new(KinematicPlant::new(arm.gears, initial))
         }
-        PlantKind::Dynamic => Box::new(
-            DynamicPlant::new(scene.dynamic.clone(), &initial)
-                .map_err(|e| Failure::Sim(anyhow!("{}: {e}", scene.name)))?,
-        ),
+        PlantKind::Dynamic => new_plant(scene.dynamic.clone(), &initial)
+            .map_err(|e| Failure::Sim(anyhow!("{}: {e}", scene.name)))?,
     };
     let mut metrics = RunMetrics::default();
     let spec = RunSpec {
@@ -91,6 +89,11 @@ pub fn simulate(
         real_time_factor: outcome.duration_s / outcome.wall_s.max(1e-12),
         dynamic: model.dynamic_report(),
     })
+}
+
+/// Switches the scene's dynamic plant to the reference integrator (`--exact`).
+pub fn make_exact(scene: &mut Scene) {
+    scene.dynamic.integrator = nhsim_sim::dynamic::params::Integrator::Exact;
 }
 
 /// Loads a scene argument, classifying a failure as bad input.

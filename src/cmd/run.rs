@@ -1,6 +1,6 @@
 //! `nhsim run SCENE`.
 
-use super::{load_scene, simulate};
+use super::{load_scene, make_exact, simulate};
 use crate::cli::{PlantArg, RunArgs};
 use crate::output::Interrupt;
 use crate::output::{write_atomic, TraceWriter};
@@ -15,7 +15,10 @@ use std::path::PathBuf;
 
 /// Runs the scene, writes DIR/trace.csv and DIR/summary.json, prints the summary.
 pub fn main(a: RunArgs) -> Result<(), Failure> {
-    let scene = load_scene(&a.scene)?;
+    let mut scene = load_scene(&a.scene)?;
+    if a.exact {
+        make_exact(&mut scene);
+    }
     let plant = match a.plant {
         Some(PlantArg::Kinematic) => PlantKind::Kinematic,
         Some(PlantArg::Dynamic) => PlantKind::Dynamic,

@@ -138,10 +138,11 @@ pub fn main(a: SweepArgs) -> Result<(), Failure> {
             invalid[0].1
         );
     }
-    let plant_name = plant_override
-        .map(|p| p.name())
-        .unwrap_or("scene")
-        .to_string();
+    let plant_name = format!(
+        "{}{}",
+        plant_override.map(|p| p.name()).unwrap_or("scene"),
+        if a.exact { " (exact)" } else { "" }
+    );
     let manifest = Manifest {
         scene: src.name.clone(),
         scene_hash: fnv1a_hex(src.text.as_bytes()),
@@ -271,7 +272,7 @@ fn run_case(
         error: None,
         metrics: None,
     };
-    let scene = match case_scene(src, plan, index) {
+    let mut scene = match case_scene(src, plan, index) {
         Ok(s) => s,
         Err(e) => {
             rec.status = Status::Invalid;
@@ -279,6 +280,9 @@ fn run_case(
             return Ok(Some(rec));
         }
     };
+    if a.exact {
+        super::make_exact(&mut scene);
+    }
     let plant = plant_override.unwrap_or(scene.plant);
     let mut interrupt = Interrupt::install();
     let mut trace = if a.traces {

@@ -29,9 +29,25 @@
 
 pub mod contact_model;
 pub mod geometry;
+pub mod multirate;
 pub mod params;
+mod reduced;
 pub mod rig;
 pub mod stats;
+
+pub use multirate::MultiratePlant;
+
+/// The dynamic plant with the integrator `p` names: [`MultiratePlant`] or the reference
+/// [`DynamicPlant`].
+pub fn new_plant(
+    p: params::DynamicParams,
+    x0: &Configuration,
+) -> Result<Box<dyn Plant + Send>, SimError> {
+    Ok(match p.integrator {
+        params::Integrator::Multirate => Box::new(MultiratePlant::new(p, x0)?),
+        params::Integrator::Exact => Box::new(DynamicPlant::new(p, x0)?),
+    })
+}
 
 use crate::config::{Command, Configuration};
 use crate::controller::Controller;
@@ -51,10 +67,10 @@ use stats::{ContactStats, DynamicReport, GearStats, MotorStats, RigStats, CONTAC
 /// rolling speed is near zero (start-up, reversal).
 pub const GROSS_SLIP_MIN_SPEED_MPS: f64 = 1e-3;
 
-const IW: usize = 0;
-const OW1: usize = 2;
-const OW2: usize = 3;
-const SW2: usize = 4;
+pub(crate) const IW: usize = 0;
+pub(crate) const OW1: usize = 2;
+pub(crate) const OW2: usize = 3;
+pub(crate) const SW2: usize = 4;
 
 #[derive(Debug, Clone)]
 struct Wheel {
@@ -89,7 +105,7 @@ struct Gear {
 }
 
 #[derive(Debug, Clone, Copy)]
-enum ShaftOutput {
+pub(crate) enum ShaftOutput {
     /// Joint i+1: link `next` relative to link `prev` about z.
     Joint { index: usize },
     /// The next gear's input wheel.
@@ -97,13 +113,322 @@ enum ShaftOutput {
 }
 
 #[derive(Debug, Clone)]
-struct Shaft {
-    input_gear: usize,
-    input_wheel: usize,
-    eta: f64,
-    output: ShaftOutput,
+pub(crate) struct Shaft {
+    pub input_gear: usize,
+    pub input_wheel: usize,
+    pub eta: f64,
+    pub output: ShaftOutput,
     /// For viewers: `gear1_OW2_to_joint2`, `gear1_OW1_to_gear2_IW`.
-    name: String,
+    pub name: String,
+}
+
+impl Shaft {
+    /// OW₂ᵢ → joint i+1 and OW₁ᵢ → IW_{i+1} for every gear but the last (none on the rig).
+    pub(crate) fn all(p: &DynamicParams) -> Vec<Shaft> {
+        let mut shafts = Vec::new();
+        if p.rig.is_none() {
+            for i in 0..p.joints() - 1 {
+                shafts.push(Shaft {
+                    input_gear: i,
+                    input_wheel: OW2,
+                    eta: p.eta2[i],
+                    output: ShaftOutput::Joint { index: i + 1 },
+                    name: format!("gear{}_OW2_to_joint{}", i + 1, i + 2),
+                });
+                shafts.push(Shaft {
+                    input_gear: i,
+                    input_wheel: OW1,
+                    eta: p.eta1[i],
+                    output: ShaftOutput::InputWheel { gear: i + 1 },
+                    name: format!("gear{}_OW1_to_gear{}_IW", i + 1, i + 2),
+                });
+            }
+        }
+        shafts
+    }
+}
+
+/// The contact model and constants every contact of a plant uses.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ContactShared {
+    pub hertz: HertzContact,
+    pub k_hertz: f64,
+    pub tau_over_p0: f64,
+    pub law: TractionLaw,
+    pub c_hc: f64,
+    pub gross: f64,
+    pub rim: nhsim_contact::RimProfile,
+    pub allowable_n: f64,
+}
+
+impl ContactShared {
+    pub(crate) fn new(p: &DynamicParams) -> Self {
+        let g = GearContact::new(p);
+        Self {
+            hertz: g.hertz,
+            k_hertz: g.hertz.k_hertz(),
+            tau_over_p0: g.shear.tau_over_p0,
+            law: g.law,
+            c_hc: p.contact.hunt_crossley_s_per_m,
+            gross: p.contact.gross_slip_creepage,
+            rim: p.gear.rim,
+            allowable_n: g.allowable_n,
+        }
+    }
+}
+
+/// The controller sampled once per control period (zero-order hold), through the encoders'
+/// resolution and seeded noise, with the commands clamped to the motors' speed limits.
+#[derive(Debug, Clone)]
+pub(crate) struct Sampler {
+    next_control: f64,
+    /// The last command, as the controller gave it.
+    pub command: Command,
+    rng: u64,
+}
+
+impl Sampler {
+    pub(crate) fn new(seed: u64) -> Self {
+        Self {
+            next_control: 0.0,
+            command: Command::default(),
+            rng: seed ^ 0x9E37_79B9_7F4A_7C15,
+        }
+    }
+
+    fn next_noise(&mut self) -> f64 {
+        // xorshift64* → two uniforms → Box–Muller (deterministic for a seed).
+        let mut u = || {
+            self.rng ^= self.rng >> 12;
+            self.rng ^= self.rng << 25;
+            self.rng ^= self.rng >> 27;
+            ((self.rng.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5)
+                / (1u64 << 53) as f64
+        };
+        let (a, b) = (u(), u());
+        (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
+    }
+
+    fn read(&mut self, e: params::EncoderParams, v: f64) -> f64 {
+        let mut y = v;
+        if e.noise_rad > 0.0 {
+            y += e.noise_rad * self.next_noise();
+        }
+        if e.resolution_rad > 0.0 {
+            y = (y / e.resolution_rad).round() * e.resolution_rad;
+        }
+        y
+    }
+
+    /// At a control instant: the clamped speed targets (u₁, u₂) for the motors.
+    pub(crate) fn sample(
+        &mut self,
+        t: f64,
+        mut y: Configuration,
+        ctrl: &dyn Controller,
+        p: &DynamicParams,
+        motors: &mut [MotorStats; 2],
+    ) -> Result<Option<(f64, f64)>, SimError> {
+        if t < self.next_control - 1e-12 {
+            return Ok(None);
+        }
+        for i in 0..y.joints() {
+            let v = self.read(p.encoders, y.theta()[i]);
+            y.theta_mut()[i] = v;
+        }
+        y.phi = self.read(p.encoders, y.phi);
+        self.command = ctrl
+            .command(t, &y)
+            .map_err(|source| SimError::Control { t, source })?;
+        self.next_control += p.control_period_s;
+        let clamp = |v: f64, lim: f64, st: &mut MotorStats| {
+            st.commands += 1;
+            if v.abs() > lim {
+                st.clamped += 1;
+            }
+            v.clamp(-lim, lim)
+        };
+        let u1 = clamp(
+            self.command.u1,
+            p.joint_motor.speed_limit_radps,
+            &mut motors[0],
+        );
+        let u2 = clamp(
+            self.command.u2,
+            p.wheel_motor.speed_limit_radps,
+            &mut motors[1],
+        );
+        Ok(Some((u1, u2)))
+    }
+}
+
+/// The bodies of one gear, by whatever handle a plant uses.
+pub(crate) struct GearBodies<T> {
+    pub ball: T,
+    pub wheels: [T; 5],
+    pub tips: [T; 2],
+}
+
+/// The plant's extra trace columns for `gears` gears (see [`Plant::trace_columns`]).
+pub(crate) fn trace_columns(gears: usize) -> Vec<String> {
+    let mut v = Vec::new();
+    for g in 0..gears {
+        for c in CONTACT_NAMES {
+            v.push(format!("g{}_{c}_normal_n", g + 1));
+            v.push(format!("g{}_{c}_slip_mps", g + 1));
+        }
+    }
+    v.push("motor1_torque_nm".into());
+    v.push("motor2_torque_nm".into());
+    v
+}
+
+/// The summary report from per-contact and per-motor statistics.
+pub(crate) fn finish_report(
+    p: &DynamicParams,
+    allowable_n: f64,
+    stats: &[[ContactStats; 5]],
+    motors: &[MotorStats; 2],
+    rig: Option<RigStats>,
+) -> DynamicReport {
+    let mut gears = Vec::new();
+    let mut r = DynamicReport {
+        preload_n: p.gear.preload_n(),
+        allowable_normal_force_n: allowable_n,
+        safety_factor: p.safety_factor,
+        min_shear_margin: f64::MAX,
+        ..Default::default()
+    };
+    for (i, g) in stats.iter().enumerate() {
+        let mut contacts = Vec::new();
+        for (k, s) in g.iter().enumerate() {
+            let mut s = s.clone();
+            if k == OW1 || k == OW2 {
+                r.max_transmitted_torque_n_m = r.max_transmitted_torque_n_m.max(s.max_torque_n_m);
+            }
+            s.finish();
+            r.max_normal_force_n = r.max_normal_force_n.max(s.max_normal_force_n);
+            r.max_tau_max_pa = r.max_tau_max_pa.max(s.max_tau_max_pa);
+            r.min_shear_margin = r.min_shear_margin.min(s.min_shear_margin);
+            r.max_slip_fraction = r.max_slip_fraction.max(s.slip_fraction);
+            r.max_gross_slip_fraction = r.max_gross_slip_fraction.max(s.gross_slip_fraction);
+            r.max_traction_ratio = r.max_traction_ratio.max(s.max_traction_ratio);
+            contacts.push(s);
+        }
+        gears.push(GearStats {
+            joint: i + 1,
+            contacts,
+        });
+    }
+    r.gears = gears;
+    r.normal_force_exceeded = r.max_normal_force_n > allowable_n;
+    r.shear_exceeded = r.min_shear_margin < p.safety_factor;
+    r.motors = motors
+        .iter()
+        .map(|m| {
+            let mut m = m.clone();
+            m.torque_saturated_fraction = m.sat_steps as f64 / (m.steps.max(1)) as f64;
+            m.speed_clamped_fraction = m.clamped as f64 / (m.commands.max(1)) as f64;
+            m
+        })
+        .collect();
+    r.torque_saturated = r.motors.iter().any(|m| m.sat_steps > 0 || m.clamped > 0);
+    r.rig = rig.map(|mut rg| {
+        if rg.iw_angle != 0.0 {
+            rg.ratio = rg.ow_angle / rg.iw_angle;
+            rg.ratio_error = rg.ratio / rg.ideal_ratio - 1.0;
+        }
+        if rg.samples > 0 {
+            rg.friction_limit_torque_n_m =
+                p.contact.mu * rg.normal_sum / rg.samples as f64 * p.gear.wheel_radius_m;
+        }
+        rg
+    });
+    r
+}
+
+/// The links: a fixed base and one body per link on revolute joints about z (joint 1 with the
+/// u₁ velocity motor); all fixed on the rig. `carried(i)` adds mass to link i (0: the base).
+/// Returns the world, the handles, each link's origin and heading, and the joint motor.
+#[allow(clippy::type_complexity)]
+pub(crate) fn build_links(
+    p: &DynamicParams,
+    theta0: &[f64],
+    carried: &dyn Fn(usize) -> MassProperties,
+) -> (
+    PhysicsWorld,
+    Vec<RigidBodyHandle>,
+    Vec<Vector>,
+    Vec<f64>,
+    Option<ImpulseJointHandle>,
+) {
+    let m = p.joints();
+    let rig = p.rig;
+    let mut world = PhysicsWorld {
+        gravity: Vector::new(0.0, 0.0, -p.gravity_mps2),
+        ..Default::default()
+    };
+    world.integration_parameters.dt = p.dt_s;
+    world.integration_parameters.num_solver_iterations = 1;
+    let bodies = &mut world.bodies;
+    let mut links = vec![bodies.insert(RigidBodyBuilder::fixed())];
+    let mut origins = vec![Vector::ZERO];
+    let mut headings = vec![0.0];
+    for i in 0..m {
+        let heading = headings[i] + theta0[i];
+        let origin = if i == 0 {
+            Vector::ZERO
+        } else {
+            origins[i] + rot_z(headings[i]) * Vector::new(p.links[i - 1].length_m, 0.0, 0.0)
+        };
+        let lp = p.links[i];
+        let b = if rig.is_some() {
+            RigidBodyBuilder::fixed()
+        } else {
+            let own = MassProperties::new(
+                Vector::new(0.5 * lp.length_m, 0.0, 0.0),
+                lp.mass_kg,
+                Vector::new(lp.inertia_kg_m2 * 0.1, lp.inertia_kg_m2, lp.inertia_kg_m2),
+            );
+            RigidBodyBuilder::dynamic().additional_mass_properties(own + carried(i + 1))
+        };
+        let h = bodies.insert(
+            b.translation(origin)
+                .rotation(Vector::new(0.0, 0.0, heading))
+                .can_sleep(false),
+        );
+        links.push(h);
+        origins.push(origin);
+        headings.push(heading);
+    }
+    // Revolute joints between links (about z through each gear centre).
+    let mut joint_motor = None;
+    if rig.is_none() {
+        for i in 0..m {
+            let anchor1 = if i == 0 {
+                Vector::ZERO
+            } else {
+                Vector::new(p.links[i - 1].length_m, 0.0, 0.0)
+            };
+            // No limits, so the joint needs no reference angle: θᵢ(0) is in the bodies' poses.
+            let mut jb = RevoluteJointBuilder::new(Vector::Z)
+                .local_anchor1(anchor1)
+                .local_anchor2(Vector::ZERO);
+            if i == 0 {
+                jb = jb
+                    .motor_model(MotorModel::ForceBased)
+                    .motor_velocity(0.0, p.joint_motor.gain_n_m_s_per_rad)
+                    .motor_max_force(p.joint_motor.torque_limit_n_m);
+            }
+            let h = world
+                .impulse_joints
+                .insert(links[i], links[i + 1], jb, true);
+            if i == 0 {
+                joint_motor = Some(h);
+            }
+        }
+    }
+    (world, links, origins, headings, joint_motor)
 }
 
 /// The manipulator (or the one-gear rig) as rigid bodies with Hertz contacts.
@@ -121,8 +446,7 @@ pub struct DynamicPlant {
     /// φ(0) [rad]: the φ encoder's offset.
     phi0: f64,
     t: f64,
-    next_control: f64,
-    command: Command,
+    sampler: Sampler,
     hertz: HertzContact,
     k_hertz: f64,
     shear: MaxShear,
@@ -130,7 +454,6 @@ pub struct DynamicPlant {
     allowable_n: f64,
     motors: [MotorStats; 2],
     rig: Option<RigStats>,
-    rng: u64,
     /// Values of the extra trace columns of the last step.
     extra: Vec<f64>,
     /// Wall time spent per stage: contacts, other forces, rapier's step, sensors and guards.
@@ -145,7 +468,7 @@ fn rot_z(a: f64) -> Rotation {
     Rotation::from_rotation_z(a)
 }
 
-fn wheel_mass(p: &DynamicParams) -> MassProperties {
+pub(crate) fn wheel_mass(p: &DynamicParams) -> MassProperties {
     let r = p.gear.wheel_radius_m;
     let w = p.gear.wheel_width_m;
     let m = p.contact.material.density_kg_m3 * std::f64::consts::PI * r * r * w;
@@ -168,82 +491,20 @@ impl DynamicPlant {
                 x0.joints()
             )));
         }
-        let mut world = PhysicsWorld {
-            gravity: Vector::new(0.0, 0.0, -p.gravity_mps2),
-            ..Default::default()
-        };
-        world.integration_parameters.dt = p.dt_s;
-        world.integration_parameters.num_solver_iterations = 1;
-        let mat = &p.contact.material;
         let GearContact {
             hertz,
             shear,
             law,
             allowable_n,
         } = GearContact::new(&p);
-
+        let mat = &p.contact.material;
         // Links: 0 = base (fixed). Link i has its origin at joint i, rotated by Θᵢ = Σθ.
         let theta0: Vec<f64> = match rig {
             Some(r) => vec![r.alpha_rad],
             None => x0.theta().to_vec(),
         };
-        let bodies = &mut world.bodies;
-        let mut links = vec![bodies.insert(RigidBodyBuilder::fixed())];
-        let mut origins = vec![Vector::ZERO];
-        let mut headings = vec![0.0];
-        for i in 0..m {
-            let heading = headings[i] + theta0[i];
-            let origin = if i == 0 {
-                Vector::ZERO
-            } else {
-                origins[i] + rot_z(headings[i]) * Vector::new(p.links[i - 1].length_m, 0.0, 0.0)
-            };
-            let lp = p.links[i];
-            let b = if rig.is_some() {
-                RigidBodyBuilder::fixed()
-            } else {
-                RigidBodyBuilder::dynamic().additional_mass_properties(MassProperties::new(
-                    Vector::new(0.5 * lp.length_m, 0.0, 0.0),
-                    lp.mass_kg,
-                    Vector::new(lp.inertia_kg_m2 * 0.1, lp.inertia_kg_m2, lp.inertia_kg_m2),
-                ))
-            };
-            let h = bodies.insert(
-                b.translation(origin)
-                    .rotation(Vector::new(0.0, 0.0, heading))
-                    .can_sleep(false),
-            );
-            links.push(h);
-            origins.push(origin);
-            headings.push(heading);
-        }
-        // Revolute joints between links (about z through each gear centre).
-        let mut joint_motor = None;
-        if rig.is_none() {
-            for i in 0..m {
-                let anchor1 = if i == 0 {
-                    Vector::ZERO
-                } else {
-                    Vector::new(p.links[i - 1].length_m, 0.0, 0.0)
-                };
-                // No limits, so the joint needs no reference angle: θᵢ(0) is in the bodies' poses.
-                let mut jb = RevoluteJointBuilder::new(Vector::Z)
-                    .local_anchor1(anchor1)
-                    .local_anchor2(Vector::ZERO);
-                if i == 0 {
-                    jb = jb
-                        .motor_model(MotorModel::ForceBased)
-                        .motor_velocity(0.0, p.joint_motor.gain_n_m_s_per_rad)
-                        .motor_max_force(p.joint_motor.torque_limit_n_m);
-                }
-                let h = world
-                    .impulse_joints
-                    .insert(links[i], links[i + 1], jb, true);
-                if i == 0 {
-                    joint_motor = Some(h);
-                }
-            }
-        }
+        let (mut world, links, origins, headings, joint_motor) =
+            build_links(&p, &theta0, &|_| MassProperties::default());
 
         // Gears.
         let r_b = p.gear.ball_radius_m;
@@ -414,53 +675,20 @@ impl DynamicPlant {
                 stats: CONTACT_NAMES.map(ContactStats::new),
             });
         }
-        let mut shafts = Vec::new();
-        if rig.is_none() {
-            for i in 0..m - 1 {
-                shafts.push(Shaft {
-                    input_gear: i,
-                    input_wheel: OW2,
-                    eta: p.eta2[i],
-                    output: ShaftOutput::Joint { index: i + 1 },
-                    name: format!("gear{}_OW2_to_joint{}", i + 1, i + 2),
-                });
-                shafts.push(Shaft {
-                    input_gear: i,
-                    input_wheel: OW1,
-                    eta: p.eta1[i],
-                    output: ShaftOutput::InputWheel { gear: i + 1 },
-                    name: format!("gear{}_OW1_to_gear{}_IW", i + 1, i + 2),
-                });
-            }
-        }
-        let motors = [
-            MotorStats {
-                name: "joint1".into(),
-                torque_limit_n_m: p.joint_motor.torque_limit_n_m,
-                ..Default::default()
-            },
-            MotorStats {
-                name: "input_wheel".into(),
-                torque_limit_n_m: p.wheel_motor.torque_limit_n_m,
-                ..Default::default()
-            },
-        ];
-        let rig_stats = rig.map(|r| RigStats {
-            alpha_deg: r.alpha_rad.to_degrees(),
-            ideal_ratio: r.alpha_rad.cos(),
-            load_torque_n_m: r.load_torque_n_m,
-            ..Default::default()
-        });
-        let seed = p.encoders.seed;
+        let shafts = Shaft::all(&p);
+        let motors = MotorStats::pair(&p);
+        let rig_stats = RigStats::for_rig(&p);
         let n_extra = m * 10 + 2;
-        let visuals = Self::build_visuals(&p, &links, &gears);
-        let contact_vis = (0..m)
-            .flat_map(|g| CONTACT_NAMES.map(move |c| format!("gear{}/{c}", g + 1)))
-            .map(|name| ContactVisual {
-                name,
-                ..Default::default()
+        let gear_ids: Vec<GearBodies<RigidBodyHandle>> = gears
+            .iter()
+            .map(|g| GearBodies {
+                ball: g.ball,
+                wheels: g.wheels.each_ref().map(|w| w.body),
+                tips: [g.springs[0].tip, g.springs[1].tip],
             })
             .collect();
+        let visuals = build_visuals(&p, &links, &gear_ids);
+        let contact_vis = ContactVisual::for_gears(m);
         Ok(Self {
             world,
             links,
@@ -472,8 +700,7 @@ impl DynamicPlant {
             theta0,
             phi0: x0.phi,
             t: 0.0,
-            next_control: 0.0,
-            command: Command::default(),
+            sampler: Sampler::new(p.encoders.seed),
             k_hertz: hertz.k_hertz(),
             hertz,
             shear,
@@ -481,7 +708,6 @@ impl DynamicPlant {
             allowable_n,
             motors,
             rig: rig_stats,
-            rng: seed ^ 0x9E37_79B9_7F4A_7C15,
             extra: vec![0.0; n_extra],
             stage_time: Default::default(),
             visuals,
@@ -496,13 +722,14 @@ fn omega(bodies: &RigidBodySet, b: RigidBodyHandle) -> Vector {
     bodies[b].angvel()
 }
 
-impl DynamicPlant {
-    fn build_visuals(
-        p: &DynamicParams,
-        links: &[RigidBodyHandle],
-        gears: &[Gear],
-    ) -> Vec<(RigidBodyHandle, BodyVisual)> {
-        let mut v: Vec<(RigidBodyHandle, BodyVisual)> = Vec::new();
+/// The bodies a viewer draws, in a fixed order, with the handles `links` and `gears` give.
+pub(crate) fn build_visuals<T: Copy>(
+    p: &DynamicParams,
+    links: &[T],
+    gears: &[GearBodies<T>],
+) -> Vec<(T, BodyVisual)> {
+    {
+        let mut v: Vec<(T, BodyVisual)> = Vec::new();
         let mut link_paths = vec!["base".to_string()];
         v.push((
             links[0],
@@ -566,39 +793,19 @@ impl DynamicPlant {
                     radius: p.gear.ball_radius_m,
                 },
             );
-            push(g.wheels[IW].body, format!("{pp}/gear{j}/IW"), pi, wheel(IW));
-            let t1 = push(
-                g.springs[0].tip,
-                format!("{pp}/gear{j}/SW1_spring"),
-                pi,
-                tip,
-            );
+            push(g.wheels[IW], format!("{pp}/gear{j}/IW"), pi, wheel(IW));
+            let t1 = push(g.tips[0], format!("{pp}/gear{j}/SW1_spring"), pi, tip);
             push(
-                g.wheels[1].body,
+                g.wheels[1],
                 format!("{pp}/gear{j}/SW1_spring/SW1"),
                 t1,
                 wheel(1),
             );
+            push(g.wheels[OW1], format!("{np}/gear{j}/OW1"), ni, wheel(OW1));
+            push(g.wheels[OW2], format!("{np}/gear{j}/OW2"), ni, wheel(OW2));
+            let t2 = push(g.tips[1], format!("{np}/gear{j}/SW2_spring"), ni, tip);
             push(
-                g.wheels[OW1].body,
-                format!("{np}/gear{j}/OW1"),
-                ni,
-                wheel(OW1),
-            );
-            push(
-                g.wheels[OW2].body,
-                format!("{np}/gear{j}/OW2"),
-                ni,
-                wheel(OW2),
-            );
-            let t2 = push(
-                g.springs[1].tip,
-                format!("{np}/gear{j}/SW2_spring"),
-                ni,
-                tip,
-            );
-            push(
-                g.wheels[SW2].body,
+                g.wheels[SW2],
                 format!("{np}/gear{j}/SW2_spring/SW2"),
                 t2,
                 wheel(SW2),
@@ -606,7 +813,9 @@ impl DynamicPlant {
         }
         v
     }
+}
 
+impl DynamicPlant {
     /// Wall time spent so far in each stage of the step [s]: contacts (geometry, Hertz,
     /// traction), other forces (springs, shafts, loads), rapier's step, sensors and guards.
     pub fn stage_seconds(&self) -> [f64; 4] {
@@ -773,97 +982,23 @@ impl DynamicPlant {
         }
     }
 
-    fn next_noise(&mut self) -> f64 {
-        // xorshift64* → two uniforms → Box–Muller (deterministic for a seed).
-        let mut u = || {
-            self.rng ^= self.rng >> 12;
-            self.rng ^= self.rng << 25;
-            self.rng ^= self.rng >> 27;
-            ((self.rng.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5)
-                / (1u64 << 53) as f64
-        };
-        let (a, b) = (u(), u());
-        (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
-    }
-
-    fn read(&mut self, v: f64) -> f64 {
-        let e = self.p.encoders;
-        let mut y = v;
-        if e.noise_rad > 0.0 {
-            y += e.noise_rad * self.next_noise();
-        }
-        if e.resolution_rad > 0.0 {
-            y = (y / e.resolution_rad).round() * e.resolution_rad;
-        }
-        y
-    }
-
     /// The summary report (call after the run).
     pub fn report(&self) -> DynamicReport {
-        let mut gears = Vec::new();
-        let mut r = DynamicReport {
-            preload_n: self.p.gear.preload_n(),
-            allowable_normal_force_n: self.allowable_n,
-            safety_factor: self.p.safety_factor,
-            min_shear_margin: f64::MAX,
-            ..Default::default()
-        };
-        for (i, g) in self.gears.iter().enumerate() {
-            let mut contacts = Vec::new();
-            for (k, s) in g.stats.iter().enumerate() {
-                let mut s = s.clone();
-                if k == OW1 || k == OW2 {
-                    r.max_transmitted_torque_n_m =
-                        r.max_transmitted_torque_n_m.max(s.max_torque_n_m);
-                }
-                s.finish();
-                r.max_normal_force_n = r.max_normal_force_n.max(s.max_normal_force_n);
-                r.max_tau_max_pa = r.max_tau_max_pa.max(s.max_tau_max_pa);
-                r.min_shear_margin = r.min_shear_margin.min(s.min_shear_margin);
-                r.max_slip_fraction = r.max_slip_fraction.max(s.slip_fraction);
-                r.max_gross_slip_fraction = r.max_gross_slip_fraction.max(s.gross_slip_fraction);
-                r.max_traction_ratio = r.max_traction_ratio.max(s.max_traction_ratio);
-                contacts.push(s);
-            }
-            gears.push(GearStats {
-                joint: i + 1,
-                contacts,
-            });
-        }
-        r.gears = gears;
-        r.normal_force_exceeded = r.max_normal_force_n > self.allowable_n;
-        r.shear_exceeded = r.min_shear_margin < self.p.safety_factor;
-        r.motors = self
-            .motors
-            .iter()
-            .map(|m| {
-                let mut m = m.clone();
-                m.torque_saturated_fraction = m.sat_steps as f64 / (m.steps.max(1)) as f64;
-                m.speed_clamped_fraction = m.clamped as f64 / (m.commands.max(1)) as f64;
-                m
-            })
-            .collect();
-        r.torque_saturated = r.motors.iter().any(|m| m.sat_steps > 0 || m.clamped > 0);
-        r.rig = self.rig.clone().map(|mut rg| {
-            if rg.iw_angle != 0.0 {
-                rg.ratio = rg.ow_angle / rg.iw_angle;
-                rg.ratio_error = rg.ratio / rg.ideal_ratio - 1.0;
-            }
-            if rg.samples > 0 {
-                rg.friction_limit_torque_n_m = self.p.contact.mu * rg.normal_sum
-                    / rg.samples as f64
-                    * self.p.gear.wheel_radius_m;
-            }
-            rg
-        });
-        r
+        let stats: Vec<[ContactStats; 5]> = self.gears.iter().map(|g| g.stats.clone()).collect();
+        finish_report(
+            &self.p,
+            self.allowable_n,
+            &stats,
+            &self.motors,
+            self.rig.clone(),
+        )
     }
 }
 
 /// Wheel k's axis in its own body frame (every wheel is built with its carrier link's rotation,
 /// so this is also its axis in the link frame): IW, SW₁, OW₁ along x, OW₂ along −y, SW₂ along
 /// z × n_s.
-fn axis_local(k: usize) -> Vector {
+pub(crate) fn axis_local(k: usize) -> Vector {
     match k {
         OW2 => -Vector::Y,
         SW2 => Vector::Z.cross(-(Vector::X + Vector::Y) / 2f64.sqrt()),
@@ -879,16 +1014,7 @@ impl Plant for DynamicPlant {
     /// Per gear and contact: normal force [N] and slip speed [m/s]; then the two motor
     /// torques [N·m].
     fn trace_columns(&self) -> Vec<String> {
-        let mut v = Vec::new();
-        for g in 0..self.gears.len() {
-            for c in CONTACT_NAMES {
-                v.push(format!("g{}_{c}_normal_n", g + 1));
-                v.push(format!("g{}_{c}_slip_mps", g + 1));
-            }
-        }
-        v.push("motor1_torque_nm".into());
-        v.push("motor2_torque_nm".into());
-        v
+        trace_columns(self.gears.len())
     }
 
     fn trace_values(&self) -> &[f64] {
@@ -960,34 +1086,11 @@ impl Plant for DynamicPlant {
 
     fn step(&mut self, dt: f64, ctrl: &dyn Controller) -> Result<Command, SimError> {
         // Sample the controller once per control period (zero-order hold).
-        if self.t >= self.next_control - 1e-12 {
-            let mut y = self.encoders();
-            for i in 0..y.joints() {
-                let v = self.read(y.theta()[i]);
-                y.theta_mut()[i] = v;
-            }
-            y.phi = self.read(y.phi);
-            self.command = ctrl
-                .command(self.t, &y)
-                .map_err(|source| SimError::Control { t: self.t, source })?;
-            self.next_control += self.p.control_period_s;
-            let clamp = |v: f64, lim: f64, st: &mut MotorStats| {
-                st.commands += 1;
-                if v.abs() > lim {
-                    st.clamped += 1;
-                }
-                v.clamp(-lim, lim)
-            };
-            let u1 = clamp(
-                self.command.u1,
-                self.p.joint_motor.speed_limit_radps,
-                &mut self.motors[0],
-            );
-            let u2 = clamp(
-                self.command.u2,
-                self.p.wheel_motor.speed_limit_radps,
-                &mut self.motors[1],
-            );
+        let y = self.encoders();
+        if let Some((u1, u2)) = self
+            .sampler
+            .sample(self.t, y, ctrl, &self.p, &mut self.motors)?
+        {
             if let Some(h) = self.joint_motor {
                 if let Some(j) = self.world.impulse_joints.get_mut(h, false) {
                     j.data.set_motor_velocity(
@@ -1110,7 +1213,7 @@ impl Plant for DynamicPlant {
                 rg.samples += 1;
             }
         }
-        Ok(self.command)
+        Ok(self.sampler.command)
     }
 }
 

@@ -166,11 +166,27 @@ pub struct RigParams {
     pub ramp_s: f64,
 }
 
+/// How the dynamic plant is integrated (the physics is the same).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Integrator {
+    /// Reduced coordinates for the gears (wheel spins implicit against their contacts),
+    /// rapier for the links every `link_dt_s` ([`super::MultiratePlant`]).
+    #[default]
+    Multirate,
+    /// Every body in rapier at one explicit time step: the reference ([`super::DynamicPlant`]).
+    Exact,
+}
+
 /// Everything the dynamic plant needs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DynamicParams {
-    /// Time step [s].
+    /// Time step [s] (of the gears, for [`Integrator::Multirate`]).
     pub dt_s: f64,
+    /// The integrator.
+    pub integrator: Integrator,
+    /// Time step of the links' rapier step for [`Integrator::Multirate`] [s] (rounded to a
+    /// whole number of `dt_s`).
+    pub link_dt_s: f64,
     /// Controller period [s] (commands held in between).
     pub control_period_s: f64,
     /// Gravity along −z [m/s²] (the joint axes are vertical, as on the planar prototype).
@@ -215,6 +231,8 @@ impl DynamicParams {
         let (eta1, eta2) = Self::ratios_for(k);
         Self {
             dt_s: 1e-5,
+            integrator: Integrator::Multirate,
+            link_dt_s: 1e-5,
             control_period_s: 1e-3,
             gravity_mps2: 9.81,
             gear: GearParams::prototype(preload_n),

@@ -94,6 +94,24 @@ pub struct MotorStats {
     pub(crate) commands: u64,
 }
 
+impl MotorStats {
+    /// The two base motors: joint 1 (u₁) and the input wheel (u₂).
+    pub(crate) fn pair(p: &super::params::DynamicParams) -> [MotorStats; 2] {
+        [
+            MotorStats {
+                name: "joint1".into(),
+                torque_limit_n_m: p.joint_motor.torque_limit_n_m,
+                ..Default::default()
+            },
+            MotorStats {
+                name: "input_wheel".into(),
+                torque_limit_n_m: p.wheel_motor.torque_limit_n_m,
+                ..Default::default()
+            },
+        ]
+    }
+}
+
 /// The one-gear rig's transmission ratio.
 #[derive(Debug, Clone, Default, Serialize, PartialEq)]
 pub struct RigStats {
@@ -118,6 +136,18 @@ pub struct RigStats {
     pub(crate) normal_sum: f64,
     #[serde(skip)]
     pub(crate) samples: u64,
+}
+
+impl RigStats {
+    /// Empty statistics for the rig of `p`, if it is one.
+    pub(crate) fn for_rig(p: &super::params::DynamicParams) -> Option<RigStats> {
+        p.rig.map(|r| RigStats {
+            alpha_deg: r.alpha_rad.to_degrees(),
+            ideal_ratio: r.alpha_rad.cos(),
+            load_torque_n_m: r.load_torque_n_m,
+            ..Default::default()
+        })
+    }
 }
 
 /// The dynamic plant's report for the summary.

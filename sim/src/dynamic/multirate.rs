@@ -1,0 +1,652 @@
+//! [`MultiratePlant`]: the dynamic plant integrated in reduced coordinates (see
+//! [`super::reduced`]), with the links stepped by rapier every `link_dt_s` and the gears every
+//! `dt_s`. Same parameters, reports, trace columns and viewer bodies as
+//! [`super::DynamicPlant`], which stays the reference (`--exact`).
+
+use super::params::DynamicParams;
+use super::reduced::{
+    ContactOut, LinkFrame, RBall, RConst, RGear, RSpring, RWheel, Reactions, SpinInputs,
+};
+use super::stats::{ContactStats, DynamicReport, MotorStats, RigStats, CONTACT_NAMES};
+use super::{
+    build_links, build_visuals, finish_report, wheel_mass, ContactShared, GearBodies, Sampler,
+    Shaft, ShaftOutput, IW, OW1, OW2, SW2,
+};
+use crate::config::{Command, Configuration};
+use crate::controller::Controller;
+use crate::plant::Plant;
+use crate::visual::{BodyPose, BodyVisual, ContactVisual, ShaftVisual};
+use crate::SimError;
+use nhsim_contact::BristleState;
+use rapier3d_f64::math::{Rotation, Vector};
+use rapier3d_f64::prelude::*;
+
+/// A body of the reduced model, for viewers and messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum RBody {
+    Link(usize),
+    Ball(usize),
+    Wheel(usize, usize),
+    Tip(usize, usize),
+}
+
+/// The links: rapier bodies on revolute joints (an arm), or fixed frames (the rig).
+struct Links {
+    world: Option<PhysicsWorld>,
+    handles: Vec<RigidBodyHandle>,
+    joint_motor: Option<ImpulseJointHandle>,
+}
+
+/// The dynamic plant in reduced coordinates, multirate.
+pub struct MultiratePlant {
+    p: DynamicParams,
+    links: Links,
+    /// Link frames at the start of the current link interval, and now.
+    frames0: Vec<LinkFrame>,
+    frames: Vec<LinkFrame>,
+    /// Gear steps per link step, and how many have run since the last one.
+    link_every: usize,
+    since_link: usize,
+    /// Impulses of the gears' reactions on each link since the last link step [N·s, N·m·s].
+    impulse: Reactions,
+    react: Reactions,
+    gears: Vec<RGear>,
+    shafts: Vec<Shaft>,
+    theta: Vec<f64>,
+    theta0: Vec<f64>,
+    /// θ at the start of the link interval, and θ̇ over it.
+    theta_start: Vec<f64>,
+    theta_rate: Vec<f64>,
+    phi0: f64,
+    t: f64,
+    t_link: f64,
+    sampler: Sampler,
+    u: (f64, f64),
+    shared: ContactShared,
+    konst: RConst,
+    allowable_n: f64,
+    motors: [MotorStats; 2],
+    joint_torque: f64,
+    rig: Option<RigStats>,
+    extra: Vec<f64>,
+    outs: Vec<[ContactOut; 5]>,
+    visuals: Vec<(RBody, BodyVisual)>,
+    contact_vis: Vec<ContactVisual>,
+}
+
+fn frame_of(b: &RigidBody) -> LinkFrame {
+    let q = b.rotation();
+    let psi = 2.0 * q.z.atan2(q.w);
+    let o = b.translation();
+    let w = b.angvel();
+    LinkFrame {
+        o,
+        psi,
+        v_o: b.velocity_at_point(o),
+        w_z: w.z,
+    }
+}
+
+impl MultiratePlant {
+    /// Builds the plant at configuration `x0` (ignored for the rig, whose α is fixed).
+    pub fn new(p: DynamicParams, x0: &Configuration) -> Result<Self, SimError> {
+        let m = p.joints();
+        let rig = p.rig;
+        if rig.is_none() && (x0.joints() != m || p.eta1.len() + 1 != m || p.eta2.len() + 1 != m) {
+            return Err(SimError::Spec(format!(
+                "dynamic plant: {} links, {} η₁ and {} η₂ for a {}-joint configuration",
+                m,
+                p.eta1.len(),
+                p.eta2.len(),
+                x0.joints()
+            )));
+        }
+        let link_every = (p.link_dt_s / p.dt_s).round().max(1.0) as usize;
+        let theta0: Vec<f64> = match rig {
+            Some(r) => vec![r.alpha_rad],
+            None => x0.theta().to_vec(),
+        };
+        let shared = ContactShared::new(&p);
+        let allowable_n = shared.allowable_n;
+        let wm = wheel_mass(&p);
+        let r_b = p.gear.ball_radius_m;
+        let r_w = p.gear.wheel_radius_m;
+        let d = r_b + r_w;
+        let mat = &p.contact.material;
+        let m_ball = mat.density_kg_m3 * 4.0 / 3.0 * std::f64::consts::PI * r_b.powi(3);
+        let konst = RConst {
+            r_b,
+            r_w,
+            m_ball,
+            i_ball: 0.4 * m_ball * r_b * r_b,
+            i_wheel: wm.principal_inertia().x,
+            m_wheel: wm.mass(),
+            m_tip: p.gear.spring_tip_mass_kg,
+            k_spring: p.gear.spring_stiffness_n_per_m,
+            c_spring: p.gear.spring_damping_n_s_per_m,
+            spacer: p.gear.spacer_m,
+            gravity: Vector::new(0.0, 0.0, -p.gravity_mps2),
+        };
+        // The wheels (and tips) ride with their links: link i carries OW₁, OW₂, SW₂ of gear i
+        // and IW, SW₁ of gear i+1 (each at its axle).
+        let n1 = Vector::Y;
+        let n2 = Vector::X;
+        let ns = -(n1 + n2) / 2f64.sqrt();
+        let carried = |link: usize, lengths: &[f64]| -> MassProperties {
+            let wheel_at =
+                |c: Vector| MassProperties::new(c, konst.m_wheel, wm.principal_inertia());
+            let mut mp = MassProperties::default();
+            if link >= 1 && link <= m {
+                // Gear `link` (1-based) centre is this link's origin.
+                for c in [n1 * d, n2 * d] {
+                    mp += wheel_at(c);
+                }
+                mp += MassProperties::new(
+                    ns * d,
+                    konst.m_wheel + konst.m_tip,
+                    wm.principal_inertia(),
+                );
+            }
+            if link < m {
+                // Gear link+1's centre is at this link's far end (or the base origin).
+                let c = if link == 0 {
+                    Vector::ZERO
+                } else {
+                    Vector::new(lengths[link - 1], 0.0, 0.0)
+                };
+                mp += wheel_at(c + Vector::Z * d);
+                mp += MassProperties::new(
+                    c - Vector::Z * d,
+                    konst.m_wheel + konst.m_tip,
+                    wm.principal_inertia(),
+                );
+            }
+            mp
+        };
+        let lengths: Vec<f64> = p.links.iter().map(|l| l.length_m).collect();
+        let built = build_links(&p, &theta0, &|i| carried(i, &lengths));
+        let (mut world, handles, origins, headings, joint_motor) = built;
+        world.integration_parameters.dt = p.link_dt_s;
+        let frames0: Vec<LinkFrame> = handles
+            .iter()
+            .map(|h| frame_of(&world.bodies[*h]))
+            .collect();
+        let links = Links {
+            world: if rig.is_some() { None } else { Some(world) },
+            handles,
+            joint_motor,
+        };
+
+        // Gears, placed as in the exact plant.
+        let preload = p.gear.preload_n();
+        let d_top = shared.hertz.patch(preload).delta;
+        let d_eq = shared.hertz.patch(preload / 2f64.sqrt()).delta;
+        let d_sw2 = shared.hertz.patch(preload).delta;
+        let mut gears = Vec::with_capacity(m);
+        let axes = super::reduced::wheel_axes();
+        for i in 0..m {
+            let rp = Rotation::from_rotation_z(headings[i]);
+            let rn = Rotation::from_rotation_z(headings[i + 1]);
+            let centre = origins[i + 1];
+            let cl_prev = rp.inverse() * (centre - origins[i]);
+            let ball_pos = centre + Vector::Z * d_top + rn * (n1 + n2) * d_eq;
+            let wheel =
+                |link: usize, centre_local: Vector, k: usize, spring: Option<usize>| RWheel {
+                    link,
+                    centre_local,
+                    axis_local: axes[k],
+                    spring,
+                    angle: 0.0,
+                    rate: 0.0,
+                    state: BristleState::default(),
+                };
+            // SW₁: tip starts where the ball's equilibrium puts it; travel s from rest.
+            let sw1_rest = cl_prev - Vector::Z * d;
+            let sw1_start_world = ball_pos - Vector::Z * (d - d_top);
+            let sw1_rest_world = centre - Vector::Z * d;
+            let s1 = (sw1_start_world - sw1_rest_world).dot(Vector::Z);
+            let sw2_dir_next = -ns;
+            let sw2_rest = ns * d;
+            let sw2_start_world = ball_pos + rn * ns * (d - d_sw2);
+            let s2 = (sw2_start_world - (centre + rn * sw2_rest)).dot(rn * sw2_dir_next);
+            gears.push(RGear {
+                ball: RBall {
+                    pos: ball_pos,
+                    vel: Vector::ZERO,
+                    rot: Rotation::IDENTITY,
+                    angvel: Vector::ZERO,
+                },
+                centre_local: cl_prev,
+                prev: i,
+                wheels: [
+                    wheel(i, cl_prev + Vector::Z * d, IW, None),
+                    wheel(i, sw1_rest, 1, Some(0)),
+                    wheel(i + 1, n1 * d, OW1, None),
+                    wheel(i + 1, n2 * d, OW2, None),
+                    wheel(i + 1, sw2_rest, SW2, Some(1)),
+                ],
+                springs: [
+                    RSpring {
+                        link: i,
+                        dir_local: Vector::Z,
+                        rest_local: sw1_rest,
+                        s: s1,
+                        s_dot: 0.0,
+                    },
+                    RSpring {
+                        link: i + 1,
+                        dir_local: sw2_dir_next,
+                        rest_local: sw2_rest,
+                        s: s2,
+                        s_dot: 0.0,
+                    },
+                ],
+                stats: CONTACT_NAMES.map(ContactStats::new),
+            });
+        }
+        let shafts = Shaft::all(&p);
+        let motors = MotorStats::pair(&p);
+        let rig_stats = RigStats::for_rig(&p);
+        let ids: Vec<RBody> = (0..=m).map(RBody::Link).collect();
+        let gear_ids: Vec<GearBodies<RBody>> = (0..m)
+            .map(|g| GearBodies {
+                ball: RBody::Ball(g),
+                wheels: [0, 1, 2, 3, 4].map(|k| RBody::Wheel(g, k)),
+                tips: [RBody::Tip(g, 0), RBody::Tip(g, 1)],
+            })
+            .collect();
+        let visuals = build_visuals(&p, &ids, &gear_ids);
+        let contact_vis = ContactVisual::for_gears(m);
+        Ok(Self {
+            link_every,
+            since_link: 0,
+            impulse: vec![(Vector::ZERO, Vector::ZERO); m + 1],
+            react: vec![(Vector::ZERO, Vector::ZERO); m + 1],
+            frames: frames0.clone(),
+            frames0,
+            links,
+            gears,
+            shafts,
+            theta: theta0.clone(),
+            theta_start: theta0.clone(),
+            theta_rate: vec![0.0; m],
+            theta0,
+            phi0: x0.phi,
+            t: 0.0,
+            t_link: 0.0,
+            sampler: Sampler::new(p.encoders.seed),
+            u: (0.0, 0.0),
+            shared,
+            konst,
+            allowable_n,
+            motors,
+            joint_torque: 0.0,
+            rig: rig_stats,
+            extra: vec![0.0; m * 10 + 2],
+            outs: vec![[ContactOut::default(); 5]; m],
+            visuals,
+            contact_vis,
+            p,
+        })
+    }
+
+    fn body_name(&self, b: RBody) -> String {
+        match b {
+            RBody::Link(0) => "base".into(),
+            RBody::Link(i) => format!("link {i}"),
+            RBody::Ball(g) => format!("ball of gear {}", g + 1),
+            RBody::Wheel(g, k) => format!("{} of gear {}", CONTACT_NAMES[k], g + 1),
+            RBody::Tip(g, k) => format!("spring tip SW{} of gear {}", k + 1, g + 1),
+        }
+    }
+
+    /// The spin torques of shafts and loads on each gear's wheels; joint torques into `react`.
+    fn spin_inputs(&mut self) -> Vec<SpinInputs> {
+        let sp = self.p.shaft;
+        let mut spin = vec![SpinInputs::default(); self.gears.len()];
+        for sh in &self.shafts {
+            let win = &self.gears[sh.input_gear].wheels[sh.input_wheel];
+            let link_i = sh.input_gear + 1;
+            let (q_out, q_out0, q_out_rate) = match sh.output {
+                ShaftOutput::Joint { index } => (
+                    self.theta[index],
+                    self.theta0[index],
+                    self.theta_rate[index],
+                ),
+                ShaftOutput::InputWheel { gear } => {
+                    let w = &self.gears[gear].wheels[IW];
+                    (w.angle, 0.0, w.rate)
+                }
+            };
+            let twist = sh.eta * win.angle - (q_out - q_out0);
+            let half = 0.5 * sp.backlash_rad;
+            let torque = if twist.abs() <= half {
+                0.0
+            } else {
+                sp.stiffness_n_m_per_rad * (twist - half * twist.signum())
+                    + sp.damping_n_m_s_per_rad * (sh.eta * win.rate - q_out_rate)
+            };
+            spin[sh.input_gear].torque[sh.input_wheel] -= sh.eta * torque;
+            match sh.output {
+                ShaftOutput::Joint { index } => {
+                    self.react[index + 1].1 += Vector::Z * torque;
+                    self.react[link_i].1 -= Vector::Z * torque;
+                }
+                ShaftOutput::InputWheel { gear } => spin[gear].torque[IW] += torque,
+            }
+        }
+        if let Some(r) = self.p.rig {
+            let dir = (r.input_speed_radps * r.alpha_rad.cos()).signum();
+            let ramp = if r.ramp_s > 0.0 {
+                (self.t / r.ramp_s).min(1.0)
+            } else {
+                1.0
+            };
+            spin[0].torque[OW1] -= r.load_torque_n_m * dir * ramp;
+        }
+        let wm = self.p.wheel_motor;
+        spin[0].motor = Some((self.u.1, wm.gain_n_m_s_per_rad, wm.torque_limit_n_m));
+        spin
+    }
+
+    /// At the end of a link interval: the links' rapier step over it with the mean reactions of
+    /// the gears during it. The gears saw the links move at the velocity of the interval's
+    /// start.
+    fn link_step(&mut self) -> Result<(), SimError> {
+        let span = self.t - self.t_link;
+        let Some(world) = self.links.world.as_mut() else {
+            self.t_link = self.t;
+            return Ok(());
+        };
+        let h = &self.links.handles;
+        for (i, b) in h.iter().enumerate() {
+            let body = &mut world.bodies[*b];
+            body.reset_forces(false);
+            body.reset_torques(false);
+            let (j, tq) = self.impulse[i];
+            let o = body.translation();
+            body.add_force_at_point(j / span, o, false);
+            body.add_torque(tq / span, false);
+        }
+        for x in &mut self.impulse {
+            *x = (Vector::ZERO, Vector::ZERO);
+        }
+        if let Some(jh) = self.links.joint_motor {
+            if let Some(j) = world.impulse_joints.get_mut(jh, false) {
+                j.data.set_motor_velocity(
+                    JointAxis::AngX,
+                    self.u.0,
+                    self.p.joint_motor.gain_n_m_s_per_rad,
+                );
+            }
+        }
+        world.integration_parameters.dt = span;
+        world.step();
+        for i in 0..self.theta.len() {
+            let rate = (world.bodies[h[i + 1]].angvel() - world.bodies[h[i]].angvel()).z;
+            self.theta_start[i] += rate * span;
+            self.theta_rate[i] = rate;
+        }
+        self.frames0 = h.iter().map(|b| frame_of(&world.bodies[*b])).collect();
+        self.t_link = self.t;
+        if let Some(jh) = self.links.joint_motor {
+            if let Some(j) = world.impulse_joints.get(jh) {
+                self.joint_torque = j.data.motors[JointAxis::AngX as usize].impulse / span;
+            }
+        }
+        for (i, b) in h.iter().enumerate() {
+            let body = &world.bodies[*b];
+            if !(body.translation().is_finite() && body.angvel().is_finite()) {
+                return Err(SimError::Unstable {
+                    body: self.body_name(RBody::Link(i)),
+                    reason: "is no longer finite".into(),
+                    t: self.t,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Stops the run when a ball has left its wheels or a state is not finite.
+    fn guard(&self) -> Result<(), SimError> {
+        for (gi, g) in self.gears.iter().enumerate() {
+            let f = &self.frames[g.prev];
+            let centre = f.o + f.rot() * g.centre_local;
+            let off = (g.ball.pos - centre).length();
+            let finite = g.ball.vel.is_finite() && g.ball.angvel.is_finite();
+            if !finite || off.is_nan() || off >= 5e-4 {
+                return Err(SimError::Unstable {
+                    body: self.body_name(RBody::Ball(gi)),
+                    reason: if finite {
+                        format!("left its wheels ({:.3} mm from the gear centre)", off * 1e3)
+                    } else {
+                        "is no longer finite".into()
+                    },
+                    t: self.t,
+                });
+            }
+            for (k, w) in g.wheels.iter().enumerate() {
+                if !(w.rate.is_finite() && w.angle.is_finite()) {
+                    return Err(SimError::Unstable {
+                        body: self.body_name(RBody::Wheel(gi, k)),
+                        reason: "is no longer finite".into(),
+                        t: self.t,
+                    });
+                }
+            }
+            for (k, s) in g.springs.iter().enumerate() {
+                if !(s.s.is_finite() && s.s_dot.is_finite()) {
+                    return Err(SimError::Unstable {
+                        body: self.body_name(RBody::Tip(gi, k)),
+                        reason: "is no longer finite".into(),
+                        t: self.t,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The summary report (call after the run).
+    pub fn report(&self) -> DynamicReport {
+        let stats: Vec<[ContactStats; 5]> = self.gears.iter().map(|g| g.stats.clone()).collect();
+        finish_report(
+            &self.p,
+            self.allowable_n,
+            &stats,
+            &self.motors,
+            self.rig.clone(),
+        )
+    }
+}
+
+impl Plant for MultiratePlant {
+    fn name(&self) -> &'static str {
+        "dynamic"
+    }
+
+    fn time(&self) -> f64 {
+        self.t
+    }
+
+    fn encoders(&self) -> Configuration {
+        let phi = self.phi0 + self.gears.last().map_or(0.0, |g| g.wheels[OW1].angle);
+        Configuration::new(&self.theta, phi)
+    }
+
+    fn step(&mut self, dt: f64, ctrl: &dyn Controller) -> Result<Command, SimError> {
+        let y = self.encoders();
+        if let Some(u) = self
+            .sampler
+            .sample(self.t, y, ctrl, &self.p, &mut self.motors)?
+        {
+            self.u = u;
+        }
+        // The links now: at the velocity of the interval's start.
+        let tau = self.t - self.t_link;
+        for (f, f0) in self.frames.iter_mut().zip(&self.frames0) {
+            *f = f0.advanced(tau);
+        }
+        for i in 0..self.theta.len() {
+            self.theta[i] = self.theta_start[i] + self.theta_rate[i] * tau;
+        }
+        for r in &mut self.react {
+            *r = (Vector::ZERO, Vector::ZERO);
+        }
+        let spin = self.spin_inputs();
+        let strength = self.p.contact.material.shear_strength_pa;
+        let mut iw_torque = 0.0;
+        for (gi, gear) in self.gears.iter_mut().enumerate() {
+            let tm = gear.step(
+                dt,
+                &self.frames,
+                &self.konst,
+                &self.shared,
+                &spin[gi],
+                &mut self.outs[gi],
+                &mut self.react,
+            );
+            if gi == 0 {
+                iw_torque = tm;
+            }
+            for (k, o) in self.outs[gi].iter().enumerate() {
+                super::reduced::record(&mut gear.stats[k], o, dt, strength, self.konst.r_w);
+                let e = gi * 10 + 2 * k;
+                self.extra[e] = o.normal;
+                self.extra[e + 1] = o.slip_speed;
+                let v = &mut self.contact_vis[gi * 5 + k];
+                v.point = o.point.to_array();
+                v.normal_force = (o.n * o.normal).to_array();
+                v.tangential_force = o.tangential.to_array();
+                v.sliding = o.sliding;
+                v.slip_speed_mps = o.slip_speed;
+                v.tau_max_pa = o.tau;
+            }
+        }
+        for (acc, r) in self.impulse.iter_mut().zip(&self.react) {
+            acc.0 += r.0 * dt;
+            acc.1 += r.1 * dt;
+        }
+        self.t += dt;
+        self.since_link += 1;
+        if self.since_link >= self.link_every {
+            self.link_step()?;
+            self.since_link = 0;
+        }
+        self.guard()?;
+        // Motors.
+        for (k, tq) in [self.joint_torque, iw_torque].into_iter().enumerate() {
+            let st = &mut self.motors[k];
+            st.steps += 1;
+            st.max_abs_torque_n_m = st.max_abs_torque_n_m.max(tq.abs());
+            if tq.abs() >= 0.999 * st.torque_limit_n_m {
+                st.sat_steps += 1;
+            }
+        }
+        let ne = self.extra.len();
+        self.extra[ne - 2] = self.joint_torque;
+        self.extra[ne - 1] = iw_torque;
+        if let (Some(rg), Some(rp)) = (&mut self.rig, self.p.rig) {
+            if self.t > 2.0 * rp.ramp_s.max(0.01) {
+                let g = &self.gears[0];
+                rg.ow_angle += g.wheels[OW1].rate * dt;
+                rg.iw_angle += g.wheels[IW].rate * dt;
+                rg.normal_sum += self.extra[2 * OW1];
+                rg.samples += 1;
+            }
+        }
+        Ok(self.sampler.command)
+    }
+
+    fn trace_columns(&self) -> Vec<String> {
+        super::trace_columns(self.gears.len())
+    }
+
+    fn trace_values(&self) -> &[f64] {
+        &self.extra
+    }
+
+    fn dynamic_report(&self) -> Option<DynamicReport> {
+        Some(self.report())
+    }
+
+    fn visual_bodies(&self) -> Vec<BodyVisual> {
+        self.visuals.iter().map(|(_, v)| v.clone()).collect()
+    }
+
+    fn visual_poses(&self, out: &mut Vec<BodyPose>) {
+        out.clear();
+        for (b, _) in &self.visuals {
+            let (pos, rot) = match *b {
+                RBody::Link(i) => {
+                    let f = &self.frames[i];
+                    (f.o, f.rot())
+                }
+                RBody::Ball(g) => (self.gears[g].ball.pos, self.gears[g].ball.rot),
+                RBody::Wheel(g, k) => {
+                    let gear = &self.gears[g];
+                    let w = &gear.wheels[k];
+                    let f = &self.frames[w.link];
+                    let c = match w.spring {
+                        Some(si) => {
+                            let sp = &gear.springs[si];
+                            w.centre_local + sp.dir_local * sp.s
+                        }
+                        None => w.centre_local,
+                    };
+                    (
+                        f.o + f.rot() * c,
+                        f.rot() * Rotation::from_axis_angle(w.axis_local, w.angle),
+                    )
+                }
+                RBody::Tip(g, k) => {
+                    let sp = &self.gears[g].springs[k];
+                    let f = &self.frames[sp.link];
+                    (
+                        f.o + f.rot() * (sp.rest_local + sp.dir_local * sp.s),
+                        f.rot(),
+                    )
+                }
+            };
+            out.push(BodyPose {
+                translation: pos.to_array(),
+                rotation_xyzw: [rot.x, rot.y, rot.z, rot.w],
+            });
+        }
+    }
+
+    fn visual_contacts(&self, out: &mut Vec<ContactVisual>) {
+        out.clone_from(&self.contact_vis);
+    }
+
+    fn visual_shafts(&self, out: &mut Vec<ShaftVisual>) {
+        if out.len() != self.shafts.len() {
+            *out = self
+                .shafts
+                .iter()
+                .map(|sh| ShaftVisual {
+                    name: sh.name.clone(),
+                    ..Default::default()
+                })
+                .collect();
+        }
+        let wheel_pos = |g: usize, k: usize| {
+            let w = &self.gears[g].wheels[k];
+            let f = &self.frames[w.link];
+            f.o + f.rot() * w.centre_local
+        };
+        for (sh, v) in self.shafts.iter().zip(out.iter_mut()) {
+            let from = wheel_pos(sh.input_gear, sh.input_wheel);
+            let to = match sh.output {
+                ShaftOutput::Joint { index } => self.frames[index + 1].o,
+                ShaftOutput::InputWheel { gear } => wheel_pos(gear, IW),
+            };
+            v.from = from.to_array();
+            v.to = to.to_array();
+        }
+    }
+
+    fn shear_strength_pa(&self) -> Option<f64> {
+        Some(self.p.contact.material.shear_strength_pa)
+    }
+}
