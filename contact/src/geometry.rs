@@ -9,7 +9,7 @@ use thiserror::Error;
 
 /// A geometry that is not physical.
 #[derive(Debug, Error, Clone, PartialEq)]
-#[error("{field} = {value} m must be finite and > 0")]
+#[error("{field} = {value} m is outside the allowed range [1e-6, 10] m")]
 pub struct GeometryError {
     /// The offending argument.
     pub field: &'static str,
@@ -53,10 +53,11 @@ impl BallOnWheel {
         }
     }
 
-    /// Checks every radius is finite and > 0.
+    /// Checks every radius is in [1 µm, 10 m] (beyond it the Hertz solution's eccentricity
+    /// leaves what f64 resolves).
     pub fn validate(&self) -> Result<(), GeometryError> {
         let chk = |field, value: f64| {
-            if value.is_finite() && value > 0.0 {
+            if value.is_finite() && (1e-6..=10.0).contains(&value) {
                 Ok(())
             } else {
                 Err(GeometryError { field, value })

@@ -80,7 +80,8 @@ fn eccentricity_sq(ratio_ba: f64) -> f64 {
         (e / (1.0 - m) - k) / (k - e)
     };
     // β grows monotonically with m; bisect in k' = b/a = √(1 − m).
-    let (mut lo, mut hi) = (1e-12_f64, 1.0_f64); // k' range
+    // k' ≥ 1e-6 keeps m = 1 − k'² below 1 in f64 (B/A up to ≈ 1e11, far past any rim).
+    let (mut lo, mut hi) = (1e-6_f64, 1.0_f64); // k' range
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
         let m = 1.0 - mid * mid;

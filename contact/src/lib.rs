@@ -6,6 +6,7 @@
 //! stateful traction law ([`traction`]). SI units throughout: m, N, Pa, s, rad.
 
 pub mod elliptic;
+pub mod fuzzing;
 pub mod geometry;
 pub mod hertz;
 pub mod kernels;

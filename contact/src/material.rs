@@ -57,7 +57,9 @@ impl Material {
         }
     }
 
-    /// Checks the physical ranges: E > 0, −1 < ν < 0.5, ρ > 0, strength > 0.
+    /// Checks the physical ranges of engineering solids: E ∈ [1 MPa, 10 TPa], −1 < ν < 0.5,
+    /// ρ ∈ [1, 1e5] kg/m³, strength ∈ [1 kPa, 1 TPa]. (Outside them Hertz results leave f64's
+    /// range; fuzzing found E = 1e-312 Pa giving an infinite patch.)
     pub fn validate(&self) -> Result<(), MaterialError> {
         let bad = |field, value, allowed| {
             Err(MaterialError::Range {
@@ -67,17 +69,25 @@ impl Material {
                 allowed,
             })
         };
-        if !(self.youngs_modulus_pa.is_finite() && self.youngs_modulus_pa > 0.0) {
-            return bad("youngs_modulus_pa", self.youngs_modulus_pa, "(0, ∞)");
+        if !(1e6..=1e13).contains(&self.youngs_modulus_pa) {
+            return bad(
+                "youngs_modulus_pa",
+                self.youngs_modulus_pa,
+                "[1e6, 1e13] Pa",
+            );
         }
         if !(self.poisson_ratio > -1.0 && self.poisson_ratio < 0.5) {
             return bad("poisson_ratio", self.poisson_ratio, "(-1, 0.5)");
         }
-        if !(self.density_kg_m3.is_finite() && self.density_kg_m3 > 0.0) {
-            return bad("density_kg_m3", self.density_kg_m3, "(0, ∞)");
+        if !(1.0..=1e5).contains(&self.density_kg_m3) {
+            return bad("density_kg_m3", self.density_kg_m3, "[1, 1e5] kg/m³");
         }
-        if !(self.shear_strength_pa.is_finite() && self.shear_strength_pa > 0.0) {
-            return bad("shear_strength_pa", self.shear_strength_pa, "(0, ∞)");
+        if !(1e3..=1e12).contains(&self.shear_strength_pa) {
+            return bad(
+                "shear_strength_pa",
+                self.shear_strength_pa,
+                "[1e3, 1e12] Pa",
+            );
         }
         Ok(())
     }

@@ -160,6 +160,16 @@ impl TractionLaw {
         let g = self.moduli.g_combined;
         let kt = self.tangential_stiffness(patch);
         let kth = self.torsional_stiffness(patch);
+        // A frictionless contact, or one so light that its patch underflows (c³ = 0; found by
+        // fuzzing at N ≈ 1e-300 N), carries no traction.
+        if !(self.mu > 0.0 && kt > 0.0 && kth > 0.0 && c.powi(4) > 0.0) {
+            *state = BristleState::default();
+            return Traction {
+                slip_speed: kin.slip_velocity[0].hypot(kin.slip_velocity[1]),
+                sliding: self.mu <= 0.0,
+                ..Default::default()
+            };
+        }
         let lam = [
             g * c * c * self.creep.c11 / kt,
             g * c * c * self.creep.c22 / kt,

@@ -7,6 +7,7 @@
 pub mod builtin;
 mod dynamic;
 pub mod error;
+pub mod fuzzing;
 pub mod locate;
 pub mod scene;
 pub mod schema;

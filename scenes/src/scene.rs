@@ -209,7 +209,19 @@ impl Scene {
             let (line, column, field) = match e.span() {
                 Some(s) => {
                     let (l, c) = line_col(src, s.start);
-                    (l, c, v.map.path_at(&s))
+                    let mut field = v.map.path_at(&s);
+                    if field.is_empty() {
+                        // Not inside a known table (e.g. a table given twice): name the key
+                        // the parser stopped at.
+                        let text = src.get(s.clone()).unwrap_or("");
+                        field = text
+                            .trim()
+                            .trim_matches(|c| c == '[' || c == ']')
+                            .chars()
+                            .take(60)
+                            .collect();
+                    }
+                    (l, c, field)
                 }
                 None => (1, 1, String::new()),
             };

@@ -1,0 +1,124 @@
+//! The body of the contact fuzz target (`fuzz/fuzz_targets/contact.rs`), kept here so the test
+//! suite replays the committed corpus through the same code without a fuzzer.
+//!
+//! Contract checked: for any finite inputs, nothing panics; for valid inputs (geometry that
+//! [`BallOnWheel::validate`] accepts, a material that [`Material::validate`] accepts, forces
+//! and approaches ≥ 0, μ ≥ 0, dt > 0), every output is finite.
+
+use crate::traction::hunt_crossley;
+use crate::{
+    spin_coefficient, transmissible_torque, BallOnWheel, BristleState, ContactKinematics,
+    ContactModuli, HertzContact, HertzMethod, Material, RimProfile, TractionLaw,
+};
+
+/// Decodes `data` as little-endian f64s (non-finite ones replaced by 1) and exercises Hertz,
+/// the traction law and the limits with them. Err names the first non-finite output.
+pub fn exercise(data: &[u8]) -> Result<(), String> {
+    let v: Vec<f64> = data
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+        .map(|x| if x.is_finite() { x } else { 1.0 })
+        .collect();
+    let get = |i: usize, default: f64| v.get(i).copied().unwrap_or(default);
+    let geom = BallOnWheel {
+        ball_radius_m: get(0, 0.019),
+        wheel_radius_m: get(1, 0.010),
+        rim: if get(2, 1.0) >= 0.0 {
+            RimProfile::Crowned {
+                crown_radius_m: get(3, 0.010),
+            }
+        } else {
+            RimProfile::Flat
+        },
+    };
+    let mut mat = Material::suj2();
+    mat.youngs_modulus_pa = get(4, mat.youngs_modulus_pa);
+    mat.poisson_ratio = get(5, mat.poisson_ratio);
+    let force = get(6, 50.0);
+    let mu = get(7, 0.1);
+    let dt = get(8, 1e-5);
+    let method = if get(9, 1.0) >= 0.0 {
+        HertzMethod::Exact
+    } else {
+        HertzMethod::HamrockBrewe
+    };
+    let kin = ContactKinematics {
+        slip_velocity: [get(10, 1e-4), get(11, 0.0)],
+        spin_rate: get(12, 1.0),
+        rolling_speed: get(13, 0.1).abs(),
+    };
+    let steps = (get(14, 3.0).abs() as usize).min(64);
+
+    // Invalid inputs must be refused, not panic.
+    let valid = geom.validate().is_ok()
+        && mat.validate().is_ok()
+        && (0.0..=1e7).contains(&force)
+        && (0.0..=10.0).contains(&mu)
+        && dt > 0.0
+        && dt <= 1.0
+        && kin.slip_velocity.iter().all(|x| x.abs() <= 1e3)
+        && kin.spin_rate.abs() <= 1e4
+        && kin.rolling_speed <= 1e3
+        && mat.youngs_modulus_pa <= 1e13;
+    if !valid {
+        return Ok(());
+    }
+    let finite = |what: &str, x: f64| {
+        if x.is_finite() {
+            Ok(())
+        } else {
+            Err(format!(
+                "{what} = {x} for {geom:?}, {mat:?}, F = {force}, μ = {mu}, dt = {dt}, {kin:?}"
+            ))
+        }
+    };
+    let (kx, ky) = geom.curvatures();
+    let moduli = ContactModuli::new(&mat, &mat);
+    let hertz = HertzContact::new(kx, ky, moduli.e_star, method);
+    let patch = hertz.patch(force);
+    finite("a_x", patch.a_x)?;
+    finite("a_y", patch.a_y)?;
+    finite("p0", patch.p0)?;
+    finite("delta", patch.delta)?;
+    finite("force(delta)", hertz.force(patch.delta))?;
+    finite("stiffness(delta)", hertz.stiffness(patch.delta))?;
+    finite(
+        "hunt_crossley",
+        hunt_crossley(
+            hertz.k_hertz(),
+            patch.delta,
+            get(15, 0.0).clamp(-1e3, 1e3),
+            0.5,
+        ),
+    )?;
+    finite(
+        "transmissible_torque",
+        transmissible_torque(mu, force, geom.wheel_radius_m),
+    )?;
+    let unit = hertz.patch(1.0);
+    let s = spin_coefficient(unit.a_x, unit.a_y);
+    finite("spin_coefficient", s)?;
+    let law = TractionLaw::new(mu, moduli, s);
+    let mut state = BristleState::default();
+    for _ in 0..steps {
+        let t = law.step(&mut state, &kin, &patch, dt);
+        finite("traction force x", t.force[0])?;
+        finite("traction force y", t.force[1])?;
+        finite("spin torque", t.spin_torque)?;
+        finite("slip speed", t.slip_speed)?;
+        if force > 0.0 && t.utilisation > 1.0 + 1e-9 {
+            return Err(format!("friction budget use {} > 1", t.utilisation));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_prototype_point_passes_and_garbage_does_not_panic() {
+        super::exercise(&[]).unwrap();
+        let bytes: Vec<u8> = (0..200u32).map(|i| (i * 37 % 251) as u8).collect();
+        let _ = super::exercise(&bytes);
+    }
+}

@@ -1,0 +1,187 @@
+//! The bad-input catalogue (issue 8): every case goes through the CLI and must give exit code 2,
+//! no panic, and a message that names the file and, for a field, its line and the field.
+
+use assert_cmd::Command;
+
+const RIG: &str = include_str!("../scenes/builtin/gear/rig.toml");
+const SIM1: &str = include_str!("../scenes/builtin/paper/sim1.toml");
+
+/// One catalogue entry: the scene bytes, and what the message must name (line, field), if a
+/// field is at fault.
+struct Case {
+    what: &'static str,
+    bytes: Vec<u8>,
+    at: Option<(usize, &'static str)>,
+    needle: &'static str,
+}
+
+fn line_of(src: &str, pat: &str) -> usize {
+    src.lines()
+        .position(|l| l.contains(pat))
+        .unwrap_or_else(|| panic!("`{pat}` not in scene"))
+        + 1
+}
+
+fn edit(src: &str, from: &str, to: &str) -> String {
+    assert!(src.contains(from), "`{from}` not in scene");
+    src.replacen(from, to, 1)
+}
+
+fn catalogue() -> Vec<Case> {
+    let rig_with = |extra: &str| {
+        edit(
+            RIG,
+            "preload_n = 50.0",
+            &format!("preload_n = 50.0\n{extra}"),
+        )
+    };
+    let mut v = vec![
+        Case {
+            what: "empty file",
+            bytes: vec![],
+            at: None,
+            needle: "description",
+        },
+        Case {
+            what: "binary garbage",
+            bytes: (0..4096u32)
+                .map(|i| (i.wrapping_mul(2654435761) >> 13) as u8)
+                .collect(),
+            at: None,
+            needle: "UTF-8",
+        },
+        Case {
+            what: "10 MB file",
+            bytes: {
+                let mut b = RIG.as_bytes().to_vec();
+                b.extend(std::iter::repeat_n(b'#', 10 << 20));
+                b
+            },
+            at: None,
+            needle: "larger than",
+        },
+        Case {
+            what: "unknown key",
+            bytes: rig_with("preload_newtons = 3.0").into_bytes(),
+            at: Some((
+                line_of(&rig_with("preload_newtons = 3.0"), "preload_newtons"),
+                "dynamic.preload_newtons",
+            )),
+            needle: "unknown field",
+        },
+        Case {
+            what: "wrong type",
+            bytes: edit(RIG, "alpha_deg = 30.0", "alpha_deg = \"thirty\"").into_bytes(),
+            at: Some((line_of(RIG, "alpha_deg"), "rig.alpha_deg")),
+            needle: "invalid type",
+        },
+        Case {
+            what: "NaN",
+            bytes: edit(RIG, "alpha_deg = 30.0", "alpha_deg = nan").into_bytes(),
+            at: Some((line_of(RIG, "alpha_deg"), "rig.alpha_deg")),
+            needle: "allowed",
+        },
+        Case {
+            what: "infinity",
+            bytes: edit(RIG, "preload_n = 50.0", "preload_n = inf").into_bytes(),
+            at: Some((line_of(RIG, "preload_n"), "dynamic.preload_n")),
+            needle: "allowed",
+        },
+        Case {
+            what: "preload above the allowable normal force",
+            bytes: edit(RIG, "preload_n = 50.0", "preload_n = 250.0").into_bytes(),
+            at: Some((line_of(RIG, "preload_n"), "dynamic.preload_n")),
+            needle: "allow_overload",
+        },
+        Case {
+            what: "|θ0| ≥ 90° for a chained-form controller",
+            bytes: edit(SIM1, "theta0_deg = [-20.0,", "theta0_deg = [95.0,").into_bytes(),
+            at: Some((line_of(SIM1, "theta0_deg"), "manipulator.theta0_deg")),
+            needle: "90",
+        },
+        Case {
+            what: "duplicated key",
+            bytes: rig_with("preload_n = 60.0").into_bytes(),
+            at: Some((
+                line_of(&rig_with("preload_n = 60.0"), "preload_n = 60.0"),
+                "",
+            )),
+            needle: "duplicate key",
+        },
+        Case {
+            what: "duplicated table",
+            bytes: format!("{RIG}\n[rig]\nalpha_deg = 1.0\n").into_bytes(),
+            at: None,
+            needle: "rig",
+        },
+    ];
+    // Zero and negative radii, masses and stiffnesses: each names its field and (0, ∞).
+    for (key, bad) in [
+        ("ball_radius_m", "0.0"),
+        ("ball_radius_m", "-0.019"),
+        ("wheel_radius_m", "-0.01"),
+        ("crown_radius_m", "0.0"),
+        ("link_mass_kg", "0.0"),
+        ("link_mass_kg", "-0.3"),
+        ("spring_stiffness_n_per_m", "0.0"),
+        ("spring_stiffness_n_per_m", "-1e5"),
+        ("shaft_stiffness_n_m_per_rad", "-20.0"),
+        ("mu", "-0.1"),
+        ("dt_s", "0.0"),
+    ] {
+        let src = rig_with(&format!("{key} = {bad}"));
+        let line = line_of(&src, &format!("{key} = {bad}"));
+        let field: &'static str = Box::leak(format!("dynamic.{key}").into_boxed_str());
+        v.push(Case {
+            what: field,
+            bytes: src.into_bytes(),
+            at: Some((line, field)),
+            needle: "allowed",
+        });
+    }
+    v
+}
+
+#[test]
+fn every_bad_input_is_exit_2_with_file_line_and_field_and_no_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    for (i, c) in catalogue().iter().enumerate() {
+        let f = dir.path().join(format!("case{i}.toml"));
+        std::fs::write(&f, &c.bytes).unwrap();
+        let out = Command::cargo_bin("nhsim")
+            .unwrap()
+            .args(["run", f.to_str().unwrap(), "--out"])
+            .arg(dir.path().join(format!("out{i}")))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{}: {err}", c.what);
+        assert!(!err.contains("panicked"), "{}: {err}", c.what);
+        assert!(
+            err.contains(&format!("case{i}.toml")),
+            "{}: no file in {err}",
+            c.what
+        );
+        assert!(
+            err.contains(c.needle),
+            "{}: `{}` not in {err}",
+            c.what,
+            c.needle
+        );
+        if let Some((line, field)) = c.at {
+            assert!(
+                err.contains(&format!(":{line}:")),
+                "{}: no line {line} in {err}",
+                c.what
+            );
+            if !field.is_empty() {
+                assert!(err.contains(field), "{}: no `{field}` in {err}", c.what);
+            }
+        }
+        assert!(
+            !dir.path().join(format!("out{i}/summary.json")).exists(),
+            "{}: a summary was written",
+            c.what
+        );
+    }
+}
