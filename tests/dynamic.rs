@@ -176,3 +176,40 @@ fn multirate_rig_ratio_matches_the_exact_integrator() {
         );
     }
 }
+
+/// dt = 5e-5 s is past the explicit limit: energy grows without work before any ball leaves its
+/// wheels, and the energy balance stops the run naming the body, the contact and the time, on
+/// both integrators; the trace up to then is kept and no summary is written.
+#[test]
+fn energy_growth_without_work_stops_the_run_naming_body_contact_and_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("coarse.toml");
+    std::fs::write(
+        &f,
+        src("gear/rig").replace("preload_n = 50.0", "preload_n = 50.0\ndt_s = 5e-5"),
+    )
+    .unwrap();
+    for extra in [None, Some("--exact")] {
+        let out = dir.path().join(format!("o{}", extra.is_some()));
+        let a = Command::cargo_bin("nhsim")
+            .unwrap()
+            .args(["run", f.to_str().unwrap(), "--out"])
+            .arg(&out)
+            .args(extra)
+            .assert()
+            .code(3);
+        let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+        assert!(err.contains("energy balance"), "{extra:?}: {err}");
+        assert!(
+            err.contains("most loaded contact: gear 1 "),
+            "{extra:?}: {err}"
+        );
+        assert!(
+            err.contains("of gear 1") && err.contains("unstable at t = "),
+            "{extra:?}: {err}"
+        );
+        let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+        assert!(trace.lines().count() > 1, "{extra:?}: empty trace");
+        assert!(!out.join("summary.json").exists());
+    }
+}

@@ -28,6 +28,7 @@
 //! with a finiteness check naming the body on failure.
 
 pub mod contact_model;
+pub(crate) mod energy;
 pub mod geometry;
 pub mod multirate;
 pub mod params;
@@ -458,6 +459,10 @@ pub struct DynamicPlant {
     extra: Vec<f64>,
     /// Wall time spent per stage: contacts, other forces, rapier's step, sensors and guards.
     stage_time: [std::time::Duration; 4],
+    /// Energy balance.
+    energy: energy::EnergyGuard,
+    /// Strain energy of each shaft at the last step [J].
+    shaft_energy: Vec<f64>,
     /// Bodies for viewers, in a fixed order.
     visuals: Vec<(RigidBodyHandle, BodyVisual)>,
     /// Contacts of the last step, for viewers.
@@ -676,6 +681,7 @@ impl DynamicPlant {
             });
         }
         let shafts = Shaft::all(&p);
+        let shafts_len = shafts.len();
         let motors = MotorStats::pair(&p);
         let rig_stats = RigStats::for_rig(&p);
         let n_extra = m * 10 + 2;
@@ -710,6 +716,8 @@ impl DynamicPlant {
             rig: rig_stats,
             extra: vec![0.0; n_extra],
             stage_time: Default::default(),
+            energy: Default::default(),
+            shaft_energy: vec![0.0; shafts_len],
             visuals,
             contact_vis,
             p,
@@ -948,7 +956,7 @@ impl DynamicPlant {
     fn shafts(&mut self) {
         let sp = self.p.shaft;
         let bodies = &mut self.world.bodies;
-        for sh in &self.shafts {
+        for (si, sh) in self.shafts.iter().enumerate() {
             let g = &self.gears[sh.input_gear];
             let win = &g.wheels[sh.input_wheel];
             let a_in = *bodies[win.body].rotation() * axis_local(sh.input_wheel);
@@ -975,6 +983,8 @@ impl DynamicPlant {
                 sp.stiffness_n_m_per_rad * (twist - half * twist.signum())
                     + sp.damping_n_m_s_per_rad * (sh.eta * q_in_rate - q_out_rate)
             };
+            let strain = (twist.abs() - half).max(0.0);
+            self.shaft_energy[si] = 0.5 * sp.stiffness_n_m_per_rad * strain * strain;
             bodies[out_body].add_torque(out_axis * torque, false);
             bodies[link_i].add_torque(-out_axis * torque, false);
             bodies[win.body].add_torque(-a_in * (sh.eta * torque), false);
@@ -1192,6 +1202,7 @@ impl Plant for DynamicPlant {
                 st.sat_steps += 1;
             }
         }
+        self.energy_check(&torques, dt)?;
         let t_end = clock.elapsed();
         self.stage_time[0] += t_contacts;
         self.stage_time[1] += t_forces - t_contacts;
@@ -1218,6 +1229,67 @@ impl Plant for DynamicPlant {
 }
 
 impl DynamicPlant {
+    /// The energy balance ([`energy`]): stops the run, naming the body with the most kinetic
+    /// energy and the most loaded contact, when energy grew beyond the motors' and loads' work.
+    fn energy_check(&mut self, torques: &[f64; 2], dt: f64) -> Result<(), SimError> {
+        let bodies = &self.world.bodies;
+        let (mut kinetic, mut top) = (0.0, None);
+        let mut top_ke = -1.0;
+        for (h, b) in bodies.iter() {
+            let ke = b.kinetic_energy();
+            kinetic += ke;
+            if ke > top_ke {
+                top_ke = ke;
+                top = Some(h);
+            }
+        }
+        let k = self.p.gear.spring_stiffness_n_per_m;
+        let spacer = self.p.gear.spacer_m;
+        let mut strain: f64 = self.shaft_energy.iter().sum();
+        for g in &self.gears {
+            for sp in &g.springs {
+                let l = &bodies[sp.link];
+                let dir = *l.rotation() * sp.dir_local;
+                let rest = l.translation() + *l.rotation() * sp.rest_local;
+                let s = (bodies[sp.tip].translation() - rest).dot(dir);
+                strain += 0.5 * k * (spacer - s) * (spacer - s);
+            }
+        }
+        for gi in 0..self.gears.len() {
+            for c in 0..5 {
+                strain += energy::hertz_energy(self.extra[gi * 10 + 2 * c], self.k_hertz);
+            }
+        }
+        let rate = |b: RigidBodyHandle, axis: Vector| bodies[b].angvel().dot(axis);
+        let mut power = 0.0;
+        if self.p.rig.is_none() {
+            power += (torques[0] * (bodies[self.links[1]].angvel().z)).abs();
+        }
+        let iw = &self.gears[0].wheels[IW];
+        let a_iw = *bodies[iw.body].rotation() * Vector::X;
+        power += (torques[1] * rate(iw.body, a_iw)).abs();
+        if let Some(r) = self.p.rig {
+            let ow = &self.gears[0].wheels[OW1];
+            let a = *bodies[ow.body].rotation() * Vector::X;
+            power += (r.load_torque_n_m * rate(ow.body, a)).abs();
+        }
+        if let Some(excess) = self.energy.check(kinetic + strain, power, dt) {
+            let (ci, _) = (0..self.gears.len() * 5)
+                .map(|i| (i, self.extra[2 * i]))
+                .fold((0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a });
+            return Err(SimError::Unstable {
+                body: top.map_or_else(|| "a body".into(), |h| self.body_name(h)),
+                reason: format!(
+                    "gained {excess:.3e} J beyond the work of the motors and loads (energy balance; most loaded contact: gear {} {})",
+                    ci / 5 + 1,
+                    CONTACT_NAMES[ci % 5]
+                ),
+                t: self.t,
+            });
+        }
+        Ok(())
+    }
+
     /// A human name of a body, for error messages.
     fn body_name(&self, h: RigidBodyHandle) -> String {
         if let Some(i) = self.links.iter().position(|&l| l == h) {

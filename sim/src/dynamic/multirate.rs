@@ -70,6 +70,8 @@ pub struct MultiratePlant {
     rig: Option<RigStats>,
     extra: Vec<f64>,
     outs: Vec<[ContactOut; 5]>,
+    energy: super::energy::EnergyGuard,
+    shaft_energy: Vec<f64>,
     visuals: Vec<(RBody, BodyVisual)>,
     contact_vis: Vec<ContactVisual>,
 }
@@ -245,6 +247,7 @@ impl MultiratePlant {
             });
         }
         let shafts = Shaft::all(&p);
+        let shafts_len = shafts.len();
         let motors = MotorStats::pair(&p);
         let rig_stats = RigStats::for_rig(&p);
         let ids: Vec<RBody> = (0..=m).map(RBody::Link).collect();
@@ -284,6 +287,8 @@ impl MultiratePlant {
             rig: rig_stats,
             extra: vec![0.0; m * 10 + 2],
             outs: vec![[ContactOut::default(); 5]; m],
+            energy: Default::default(),
+            shaft_energy: vec![0.0; shafts_len],
             visuals,
             contact_vis,
             p,
@@ -304,7 +309,7 @@ impl MultiratePlant {
     fn spin_inputs(&mut self) -> Vec<SpinInputs> {
         let sp = self.p.shaft;
         let mut spin = vec![SpinInputs::default(); self.gears.len()];
-        for sh in &self.shafts {
+        for (si, sh) in self.shafts.iter().enumerate() {
             let win = &self.gears[sh.input_gear].wheels[sh.input_wheel];
             let link_i = sh.input_gear + 1;
             let (q_out, q_out0, q_out_rate) = match sh.output {
@@ -326,6 +331,8 @@ impl MultiratePlant {
                 sp.stiffness_n_m_per_rad * (twist - half * twist.signum())
                     + sp.damping_n_m_s_per_rad * (sh.eta * win.rate - q_out_rate)
             };
+            let strain = (twist.abs() - half).max(0.0);
+            self.shaft_energy[si] = 0.5 * sp.stiffness_n_m_per_rad * strain * strain;
             spin[sh.input_gear].torque[sh.input_wheel] -= sh.eta * torque;
             match sh.output {
                 ShaftOutput::Joint { index } => {
@@ -403,6 +410,83 @@ impl MultiratePlant {
                     t: self.t,
                 });
             }
+        }
+        Ok(())
+    }
+
+    /// The energy balance (see [`super::energy`]): names the body with the most kinetic energy
+    /// and the most loaded contact when energy grew beyond the motors' and loads' work.
+    fn energy_check(&mut self, iw_torque: f64, dt: f64) -> Result<(), SimError> {
+        let k = &self.konst;
+        let mut kinetic = 0.0;
+        let mut top = (RBody::Link(0), -1.0);
+        let mut strain: f64 = self.shaft_energy.iter().sum();
+        for (gi, g) in self.gears.iter().enumerate() {
+            let b = &g.ball;
+            let ke = 0.5 * k.m_ball * b.vel.length_squared()
+                + 0.5 * k.i_ball * b.angvel.length_squared();
+            kinetic += ke;
+            if ke > top.1 {
+                top = (RBody::Ball(gi), ke);
+            }
+            for (wi, w) in g.wheels.iter().enumerate() {
+                let ke = 0.5 * k.i_wheel * w.rate * w.rate;
+                kinetic += ke;
+                if ke > top.1 {
+                    top = (RBody::Wheel(gi, wi), ke);
+                }
+            }
+            for (si, sp) in g.springs.iter().enumerate() {
+                let ke = 0.5 * (k.m_tip + k.m_wheel) * sp.s_dot * sp.s_dot;
+                kinetic += ke;
+                if ke > top.1 {
+                    top = (RBody::Tip(gi, si), ke);
+                }
+                strain += 0.5 * k.k_spring * (k.spacer - sp.s) * (k.spacer - sp.s);
+            }
+            for o in &self.outs[gi] {
+                strain += super::energy::hertz_energy(o.normal, self.shared.k_hertz);
+            }
+        }
+        if let Some(world) = &self.links.world {
+            for (i, h) in self.links.handles.iter().enumerate() {
+                let ke = world.bodies[*h].kinetic_energy();
+                kinetic += ke;
+                if ke > top.1 {
+                    top = (RBody::Link(i), ke);
+                }
+            }
+        }
+        let g0 = &self.gears[0];
+        let mut power = (iw_torque * g0.wheels[IW].rate).abs();
+        if let Some(r) = &self.theta_rate.first() {
+            power += (self.joint_torque * **r).abs();
+        }
+        if let Some(r) = self.p.rig {
+            power += (r.load_torque_n_m * g0.wheels[OW1].rate).abs();
+        }
+        if let Some(excess) = self.energy.check(kinetic + strain, power, dt) {
+            let (ci, _) =
+                self.outs
+                    .iter()
+                    .flatten()
+                    .enumerate()
+                    .fold((0, f64::MIN), |a, (i, o)| {
+                        if o.normal > a.1 {
+                            (i, o.normal)
+                        } else {
+                            a
+                        }
+                    });
+            return Err(SimError::Unstable {
+                body: self.body_name(top.0),
+                reason: format!(
+                    "gained {excess:.3e} J beyond the work of the motors and loads (energy balance; most loaded contact: gear {} {})",
+                    ci / 5 + 1,
+                    CONTACT_NAMES[ci % 5]
+                ),
+                t: self.t,
+            });
         }
         Ok(())
     }
@@ -534,6 +618,7 @@ impl Plant for MultiratePlant {
             self.since_link = 0;
         }
         self.guard()?;
+        self.energy_check(iw_torque, dt)?;
         // Motors.
         for (k, tq) in [self.joint_torque, iw_torque].into_iter().enumerate() {
             let st = &mut self.motors[k];
