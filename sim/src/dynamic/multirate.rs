@@ -70,6 +70,8 @@ pub struct MultiratePlant {
     rig: Option<RigStats>,
     extra: Vec<f64>,
     outs: Vec<[ContactOut; 5]>,
+    /// Spin inputs of each gear this step (kept to avoid an allocation per step).
+    spin: Vec<SpinInputs>,
     energy: super::energy::EnergyGuard,
     shaft_energy: Vec<f64>,
     visuals: Vec<(RBody, BodyVisual)>,
@@ -287,6 +289,7 @@ impl MultiratePlant {
             rig: rig_stats,
             extra: vec![0.0; m * 10 + 2],
             outs: vec![[ContactOut::default(); 5]; m],
+            spin: vec![SpinInputs::default(); m],
             energy: Default::default(),
             shaft_energy: vec![0.0; shafts_len],
             visuals,
@@ -306,9 +309,10 @@ impl MultiratePlant {
     }
 
     /// The spin torques of shafts and loads on each gear's wheels; joint torques into `react`.
-    fn spin_inputs(&mut self) -> Vec<SpinInputs> {
+    fn spin_inputs(&mut self) {
         let sp = self.p.shaft;
-        let mut spin = vec![SpinInputs::default(); self.gears.len()];
+        let mut spin = std::mem::take(&mut self.spin);
+        spin.fill(SpinInputs::default());
         for (si, sh) in self.shafts.iter().enumerate() {
             let win = &self.gears[sh.input_gear].wheels[sh.input_wheel];
             let link_i = sh.input_gear + 1;
@@ -353,7 +357,7 @@ impl MultiratePlant {
         }
         let wm = self.p.wheel_motor;
         spin[0].motor = Some((self.u.1, wm.gain_n_m_s_per_rad, wm.torque_limit_n_m));
-        spin
+        self.spin = spin;
     }
 
     /// At the end of a link interval: the links' rapier step over it with the mean reactions of
@@ -394,7 +398,9 @@ impl MultiratePlant {
             self.theta_start[i] += rate * span;
             self.theta_rate[i] = rate;
         }
-        self.frames0 = h.iter().map(|b| frame_of(&world.bodies[*b])).collect();
+        for (f, b) in self.frames0.iter_mut().zip(h) {
+            *f = frame_of(&world.bodies[*b]);
+        }
         self.t_link = self.t;
         if let Some(jh) = self.links.joint_motor {
             if let Some(j) = world.impulse_joints.get(jh) {
@@ -577,7 +583,7 @@ impl Plant for MultiratePlant {
         for r in &mut self.react {
             *r = (Vector::ZERO, Vector::ZERO);
         }
-        let spin = self.spin_inputs();
+        self.spin_inputs();
         let strength = self.p.contact.material.shear_strength_pa;
         let mut iw_torque = 0.0;
         for (gi, gear) in self.gears.iter_mut().enumerate() {
@@ -586,7 +592,7 @@ impl Plant for MultiratePlant {
                 &self.frames,
                 &self.konst,
                 &self.shared,
-                &spin[gi],
+                &self.spin[gi],
                 &mut self.outs[gi],
                 &mut self.react,
             );
