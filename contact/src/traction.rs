@@ -108,6 +108,9 @@ pub struct Traction {
     pub sliding: bool,
     /// Use of the friction budget, √((|F|/μN)² + (M/M_s)²) ≤ 1.
     pub utilisation: f64,
+    /// The factor the stuck prediction was divided by to meet the budget (1 when not
+    /// sliding): the secant stiffness of a sliding step is [`TractionLaw::stick_tangent`] / it.
+    pub capping: f64,
 }
 
 impl TractionLaw {
@@ -141,6 +144,29 @@ impl TractionLaw {
     /// Torsional stiffness k_θ = (16/3)Ĝc³ [N·m/rad].
     pub fn torsional_stiffness(&self, patch: &Patch) -> f64 {
         16.0 / 3.0 * self.moduli.g_series * patch.c().powi(3)
+    }
+
+    /// Stiffness of one stuck step of [`Self::step`] against its inputs: dF/ds for the rolling
+    /// and lateral slip velocities [N·s/m] and dM/dω_spin [N·m·s/rad], at rolling speed
+    /// `rolling_speed` [m/s]. From F = −k((1 + τ_d/dt)u′ − (τ_d/dt)u₀), u′ = (u₀ + s dt)/(1 +
+    /// V dt/λ): −k(dt + τ_d)/(1 + V dt/λ). An implicit integrator linearises the law with it.
+    pub fn stick_tangent(&self, patch: &Patch, rolling_speed: f64, dt: f64) -> [f64; 3] {
+        let c = patch.c();
+        let g = self.moduli.g_combined;
+        let kt = self.tangential_stiffness(patch);
+        let kth = self.torsional_stiffness(patch);
+        if !(patch.force_n > 0.0 && kt > 0.0 && kth > 0.0 && c.powi(4) > 0.0) {
+            return [0.0; 3];
+        }
+        let v = rolling_speed.max(0.0);
+        let lam = self.relaxation_lengths(patch);
+        let lam_s = g * c.powi(4) * self.creep.c33 / kth;
+        let h = dt + self.damping_time_s;
+        [
+            -kt * h / (1.0 + v * dt / lam[0]),
+            -kt * h / (1.0 + v * dt / lam[1]),
+            -kth * h / (1.0 + v * dt / lam_s),
+        ]
     }
 
     /// Advances `state` by `dt` under `kin` on `patch`, returning the traction.
@@ -209,6 +235,7 @@ impl TractionLaw {
             slip_speed: slip[0].hypot(slip[1]),
             sliding,
             utilisation: util.min(1.0),
+            capping: util.max(1.0),
         }
     }
 }
@@ -236,6 +263,37 @@ mod tests {
         let h = HertzContact::circular(1.0 / (1.0 / 0.019 + 1.0 / 0.010), m.e_star);
         let law = TractionLaw::new(0.1, m, 3.0 * std::f64::consts::PI / 16.0);
         (law, h.patch(n))
+    }
+
+    #[test]
+    fn stick_tangent_is_the_derivative_of_a_stuck_step() {
+        let (mut law, patch) = setup(50.0);
+        law.damping_time_s = 2e-6;
+        let dt = 1e-4;
+        let v_roll = 0.2;
+        let st0 = BristleState {
+            u: [1e-8, -2e-8],
+            theta: 1e-7,
+        };
+        let step = |s: [f64; 2], w: f64| {
+            let mut st = st0;
+            let kin = ContactKinematics {
+                slip_velocity: s,
+                spin_rate: w,
+                rolling_speed: v_roll,
+            };
+            law.step(&mut st, &kin, &patch, dt)
+        };
+        let k = law.stick_tangent(&patch, v_roll, dt);
+        let h = 1e-7;
+        let t0 = step([0.0, 0.0], 0.0);
+        assert!(!t0.sliding);
+        let d_roll = (step([h, 0.0], 0.0).force[0] - t0.force[0]) / h;
+        let d_lat = (step([0.0, h], 0.0).force[1] - t0.force[1]) / h;
+        let d_spin = (step([0.0, 0.0], h).spin_torque - t0.spin_torque) / h;
+        for (got, want) in [(d_roll, k[0]), (d_lat, k[1]), (d_spin, k[2])] {
+            assert!((got / want - 1.0).abs() < 1e-6, "{got} vs {want}");
+        }
     }
 
     #[test]

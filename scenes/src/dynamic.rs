@@ -53,12 +53,21 @@ pub(crate) fn validate(
     p.integrator = match d.integrator {
         Some(crate::schema::IntegratorSpec::Exact) => Integrator::Exact,
         Some(crate::schema::IntegratorSpec::Multirate) => Integrator::Multirate,
+        Some(crate::schema::IntegratorSpec::Implicit) => Integrator::Implicit,
         None if rig.is_some() => Integrator::Multirate,
         None => Integrator::Exact,
     };
     p.link_dt_s = d.link_dt_s.unwrap_or(p.dt_s);
     v.range(&f("link_dt_s"), p.link_dt_s, p.dt_s, 1e-3, true)?;
     p.control_period_s = pos("control_period_s", d.control_period_s, 1e-3)?;
+    p.implicit_dt_s = d.implicit_dt_s.unwrap_or(p.implicit_dt_s);
+    v.range(
+        &f("implicit_dt_s"),
+        p.implicit_dt_s,
+        1e-7,
+        p.control_period_s,
+        true,
+    )?;
     let trace = nonneg("trace_interval_s", d.trace_interval_s, 1e-3)?;
     p.gravity_mps2 = d.gravity_mps2.unwrap_or(9.81);
     v.range(&f("gravity_mps2"), p.gravity_mps2, -100.0, 100.0, true)?;

@@ -241,6 +241,8 @@ pub enum IntegratorSpec {
     Multirate,
     /// Every body in rapier at one time step (the reference).
     Exact,
+    /// Reduced coordinates throughout, backward Euler at `implicit_dt_s` (fastest).
+    Implicit,
 }
 
 /// `[dynamic]`: the rigid-body plant. Every key is optional; defaults are the prototype's.
@@ -255,6 +257,8 @@ pub struct DynamicSpec {
     pub integrator: Option<IntegratorSpec>,
     /// Time step of the links for the multirate integrator [s] (default: `dt_s`).
     pub link_dt_s: Option<f64>,
+    /// Time step of the implicit integrator [s] (default 5e-4; at most the control period).
+    pub implicit_dt_s: Option<f64>,
     /// Controller period [s] (default 1e-3).
     pub control_period_s: Option<f64>,
     /// Interval between trace rows [s] (default 1e-3).

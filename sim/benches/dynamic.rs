@@ -1,6 +1,7 @@
-//! Real-time factor of the dynamic plant at physical SUJ2 stiffness, on both integrators:
-//! `exact` (every body in rapier, dt = 1e-5 s) and `multirate` (gears in reduced coordinates at
-//! dt = 1e-5 s, links in rapier every 2e-5 s). Scenes: the one-gear rig at α = 30°, 50 N and at
+//! Real-time factor of the dynamic plant at physical SUJ2 stiffness, on the three integrators:
+//! `exact` (every body in rapier, dt = 1e-5 s), `multirate` (gears in reduced coordinates at
+//! dt = 1e-5 s, links in rapier at the same step) and `implicit` (reduced coordinates
+//! throughout, backward Euler at its default dt = 5e-4 s). Scenes: the one-gear rig at α = 30°, 50 N and at
 //! the reference point α = 80°, 120 N; the three-gear arm of experiment A; the 4-joint
 //! prototype arm. Criterion reports the time per 0.01 s of simulated time; real-time factor =
 //! 0.01 s / that time.
@@ -51,10 +52,15 @@ fn arm(
 fn dynamic(c: &mut Criterion) {
     let mut g = c.benchmark_group("dynamic_plant_10ms_simulated");
     g.sample_size(10);
-    for integrator in [Integrator::Exact, Integrator::Multirate] {
+    for integrator in [
+        Integrator::Exact,
+        Integrator::Multirate,
+        Integrator::Implicit,
+    ] {
         let tag = match integrator {
             Integrator::Exact => "exact",
             Integrator::Multirate => "multirate",
+            Integrator::Implicit => "implicit",
         };
         for (name, alpha_deg, preload) in
             [("gear_rig", 30.0, 50.0), ("gear_rig_a80_120N", 80.0, 120.0)]
@@ -66,6 +72,7 @@ fn dynamic(c: &mut Criterion) {
                 ramp_s: 0.0,
             };
             let p = with(DynamicParams::prototype_rig(rig, preload), integrator);
+            let dt = p.step_s();
             let x = Configuration::new(&[rig.alpha_rad], 0.0);
             let mut plant = new_plant(p, &x).unwrap();
             let mut drive = RigDrive {
@@ -74,7 +81,7 @@ fn dynamic(c: &mut Criterion) {
                 duration_s: 1e9,
             };
             g.bench_function(format!("{name}/{tag}"), |b| {
-                b.iter(|| steps(plant.as_mut(), &mut drive, 1e-5))
+                b.iter(|| steps(plant.as_mut(), &mut drive, dt))
             });
         }
         for (name, k, from, to, u1) in [
@@ -94,9 +101,11 @@ fn dynamic(c: &mut Criterion) {
             ),
         ] {
             let (p, x0, mut ctrl) = arm(k, from, to, u1);
-            let mut plant = new_plant(with(p, integrator), &x0).unwrap();
+            let p = with(p, integrator);
+            let dt = p.step_s();
+            let mut plant = new_plant(p, &x0).unwrap();
             g.bench_function(format!("{name}/{tag}"), |b| {
-                b.iter(|| steps(plant.as_mut(), &mut ctrl, 1e-5))
+                b.iter(|| steps(plant.as_mut(), &mut ctrl, dt))
             });
         }
     }

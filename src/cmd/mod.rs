@@ -51,7 +51,7 @@ pub fn simulate(
     let spec = RunSpec {
         dt: match plant {
             PlantKind::Kinematic => scene.dt_s,
-            PlantKind::Dynamic => scene.dynamic.dt_s,
+            PlantKind::Dynamic => scene.dynamic.step_s(),
         },
         duration: scene.duration_s,
     };

@@ -66,8 +66,12 @@ pub const FIELDS: &[Field] = &[
     f("rig.ramp_s", Number),
     f("rig.duration_s", Number),
     f("dynamic.dt_s", Number),
-    f("dynamic.integrator", Choice(&["multirate", "exact"])),
+    f(
+        "dynamic.integrator",
+        Choice(&["multirate", "exact", "implicit"]),
+    ),
     f("dynamic.link_dt_s", Number),
+    f("dynamic.implicit_dt_s", Number),
     f("dynamic.control_period_s", Number),
     f("dynamic.trace_interval_s", Number),
     f("dynamic.gravity_mps2", Number),

@@ -30,22 +30,25 @@
 pub mod contact_model;
 pub(crate) mod energy;
 pub mod geometry;
-pub mod multirate;
+pub(crate) mod implicit;
 pub mod params;
 mod reduced;
+pub mod reduced_plant;
 pub mod rig;
 pub mod stats;
 
-pub use multirate::MultiratePlant;
+pub use reduced_plant::ReducedPlant;
 
-/// The dynamic plant with the integrator `p` names: [`MultiratePlant`] or the reference
+/// The dynamic plant with the integrator `p` names: [`ReducedPlant`] or the reference
 /// [`DynamicPlant`].
 pub fn new_plant(
     p: params::DynamicParams,
     x0: &Configuration,
 ) -> Result<Box<dyn Plant + Send>, SimError> {
     Ok(match p.integrator {
-        params::Integrator::Multirate => Box::new(MultiratePlant::new(p, x0)?),
+        params::Integrator::Multirate | params::Integrator::Implicit => {
+            Box::new(ReducedPlant::new(p, x0)?)
+        }
         params::Integrator::Exact => Box::new(DynamicPlant::new(p, x0)?),
     })
 }

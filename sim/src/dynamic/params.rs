@@ -170,18 +170,23 @@ pub struct RigParams {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Integrator {
     /// Reduced coordinates for the gears (wheel spins implicit against their contacts),
-    /// rapier for the links every `link_dt_s` ([`super::MultiratePlant`]).
+    /// rapier for the links every `link_dt_s` ([`super::ReducedPlant`]).
     #[default]
     Multirate,
     /// Every body in rapier at one explicit time step: the reference ([`super::DynamicPlant`]).
     Exact,
+    /// Reduced coordinates throughout (gears, shafts, motors and the planar link chain),
+    /// backward Euler with Newton iterations at `implicit_dt_s` ([`super::implicit`]).
+    Implicit,
 }
 
 /// Everything the dynamic plant needs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DynamicParams {
-    /// Time step [s] (of the gears, for [`Integrator::Multirate`]).
+    /// Time step [s] of the explicit integrators (of the gears, for [`Integrator::Multirate`]).
     pub dt_s: f64,
+    /// Time step [s] of [`Integrator::Implicit`].
+    pub implicit_dt_s: f64,
     /// The integrator.
     pub integrator: Integrator,
     /// Time step of the links' rapier step for [`Integrator::Multirate`] [s] (rounded to a
@@ -231,6 +236,7 @@ impl DynamicParams {
         let (eta1, eta2) = Self::ratios_for(k);
         Self {
             dt_s: 1e-5,
+            implicit_dt_s: 5e-4,
             integrator: Integrator::Multirate,
             link_dt_s: 1e-5,
             control_period_s: 1e-3,
@@ -257,6 +263,14 @@ impl DynamicParams {
         p.eta2.clear();
         p.rig = Some(rig);
         p
+    }
+
+    /// The time step the integrator runs at [s].
+    pub fn step_s(&self) -> f64 {
+        match self.integrator {
+            Integrator::Implicit => self.implicit_dt_s,
+            _ => self.dt_s,
+        }
     }
 
     /// Number of joints (gears).

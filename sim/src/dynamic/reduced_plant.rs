@@ -1,9 +1,10 @@
-//! [`MultiratePlant`]: the dynamic plant integrated in reduced coordinates (see
+//! [`ReducedPlant`]: the dynamic plant integrated in reduced coordinates (see
 //! [`super::reduced`]), with the links stepped by rapier every `link_dt_s` and the gears every
 //! `dt_s`. Same parameters, reports, trace columns and viewer bodies as
 //! [`super::DynamicPlant`], which stays the reference (`--exact`).
 
-use super::params::DynamicParams;
+use super::implicit::{ImplicitSolver, PlanarChain, Servo, StepInputs};
+use super::params::{DynamicParams, Integrator};
 use super::reduced::{
     ContactOut, LinkFrame, RBall, RConst, RGear, RSpring, RWheel, Reactions, SpinInputs,
 };
@@ -38,7 +39,7 @@ struct Links {
 }
 
 /// The dynamic plant in reduced coordinates, multirate.
-pub struct MultiratePlant {
+pub struct ReducedPlant {
     p: DynamicParams,
     links: Links,
     /// Link frames at the start of the current link interval, and now.
@@ -76,6 +77,9 @@ pub struct MultiratePlant {
     shaft_energy: Vec<f64>,
     visuals: Vec<(RBody, BodyVisual)>,
     contact_vis: Vec<ContactVisual>,
+    /// The implicit integrator's workspace and link chain ([`Integrator::Implicit`]).
+    implicit: Option<ImplicitSolver>,
+    chain: Option<PlanarChain>,
 }
 
 fn frame_of(b: &RigidBody) -> LinkFrame {
@@ -91,7 +95,7 @@ fn frame_of(b: &RigidBody) -> LinkFrame {
     }
 }
 
-impl MultiratePlant {
+impl ReducedPlant {
     /// Builds the plant at configuration `x0` (ignored for the rig, whose α is fixed).
     pub fn new(p: DynamicParams, x0: &Configuration) -> Result<Self, SimError> {
         let m = p.joints();
@@ -171,12 +175,41 @@ impl MultiratePlant {
         let built = build_links(&p, &theta0, &|i| carried(i, &lengths));
         let (mut world, handles, origins, headings, joint_motor) = built;
         world.integration_parameters.dt = p.link_dt_s;
+        let implicit = p.integrator == Integrator::Implicit;
+        let chain = (implicit && rig.is_none()).then(|| {
+            // The same mass properties as the rapier links: own plus carried.
+            let mps: Vec<MassProperties> = (0..m)
+                .map(|i| {
+                    let lp = p.links[i];
+                    MassProperties::new(
+                        Vector::new(0.5 * lp.length_m, 0.0, 0.0),
+                        lp.mass_kg,
+                        Vector::new(lp.inertia_kg_m2 * 0.1, lp.inertia_kg_m2, lp.inertia_kg_m2),
+                    ) + carried(i + 1, &lengths)
+                })
+                .collect();
+            let mut c = PlanarChain::new(
+                mps.iter().map(|mp| mp.mass()).collect(),
+                mps.iter().map(|mp| mp.local_com).collect(),
+                mps.iter()
+                    .map(|mp| mp.reconstruct_inertia_matrix().z_axis.z)
+                    .collect(),
+                lengths.clone(),
+            );
+            c.q.copy_from_slice(&theta0);
+            c.update();
+            c
+        });
         let frames0: Vec<LinkFrame> = handles
             .iter()
             .map(|h| frame_of(&world.bodies[*h]))
             .collect();
         let links = Links {
-            world: if rig.is_some() { None } else { Some(world) },
+            world: if rig.is_some() || implicit {
+                None
+            } else {
+                Some(world)
+            },
             handles,
             joint_motor,
         };
@@ -294,6 +327,8 @@ impl MultiratePlant {
             shaft_energy: vec![0.0; shafts_len],
             visuals,
             contact_vis,
+            implicit: implicit.then(|| ImplicitSolver::new(if rig.is_some() { 0 } else { m }, m)),
+            chain,
             p,
         })
     }
@@ -308,35 +343,117 @@ impl MultiratePlant {
         }
     }
 
+    /// A shaft's twist η φ_in − (q_out − q_out(0)) [rad] and its rate [rad/s].
+    fn twist(&self, sh: &Shaft) -> (f64, f64) {
+        let win = &self.gears[sh.input_gear].wheels[sh.input_wheel];
+        let (q_out, q_out0, q_out_rate) = match sh.output {
+            ShaftOutput::Joint { index } => (
+                self.theta[index],
+                self.theta0[index],
+                self.theta_rate[index],
+            ),
+            ShaftOutput::InputWheel { gear } => {
+                let w = &self.gears[gear].wheels[IW];
+                (w.angle, 0.0, w.rate)
+            }
+        };
+        (
+            sh.eta * win.angle - (q_out - q_out0),
+            sh.eta * win.rate - q_out_rate,
+        )
+    }
+
+    /// Strain energy of a shaft at `twist` [J].
+    fn shaft_strain(&self, twist: f64) -> f64 {
+        let sp = self.p.shaft;
+        let strain = (twist.abs() - 0.5 * sp.backlash_rad).max(0.0);
+        0.5 * sp.stiffness_n_m_per_rad * strain * strain
+    }
+
+    /// The rig's load torque on OW₁ now (opposing ρ cos α, ramped in with ρ) [N·m].
+    fn rig_load(&self) -> f64 {
+        let Some(r) = self.p.rig else { return 0.0 };
+        let dir = (r.input_speed_radps * r.alpha_rad.cos()).signum();
+        let ramp = if r.ramp_s > 0.0 {
+            (self.t / r.ramp_s).min(1.0)
+        } else {
+            1.0
+        };
+        -r.load_torque_n_m * dir * ramp
+    }
+
+    /// One step of the implicit integrator: every gear, shaft, motor and link together (see
+    /// [`super::implicit`]). Returns the input-wheel motor's torque.
+    fn implicit_step(&mut self, dt: f64) -> Result<f64, SimError> {
+        let nq = self.chain.as_ref().map_or(0, |c| c.len());
+        let (wm, jm) = (self.p.wheel_motor, self.p.joint_motor);
+        let iw = Servo::new(
+            ImplicitSolver::wheel_col(nq, 0, IW),
+            self.u.1,
+            wm.gain_n_m_s_per_rad,
+            wm.torque_limit_n_m,
+        );
+        let joint = Servo::new(0, self.u.0, jm.gain_n_m_s_per_rad, jm.torque_limit_n_m);
+        let mut servos = [iw, joint];
+        let n_servos = if nq > 0 { 2 } else { 1 };
+        let loads = [(0, OW1, self.rig_load())];
+        let sp = self.p.shaft;
+        let inputs = StepInputs {
+            shafts: &self.shafts,
+            shaft_k: sp.stiffness_n_m_per_rad,
+            shaft_c: sp.damping_n_m_s_per_rad,
+            backlash: sp.backlash_rad,
+            theta0: &self.theta0,
+            servos: &mut servos[..n_servos],
+            loads: if self.p.rig.is_some() { &loads } else { &[] },
+        };
+        let Some(solver) = self.implicit.as_mut() else {
+            return Err(SimError::Spec("implicit step without its solver".into()));
+        };
+        solver
+            .step(
+                dt,
+                &mut self.gears,
+                self.chain.as_mut(),
+                &mut self.frames,
+                &self.konst,
+                &self.shared,
+                inputs,
+                &mut self.outs,
+            )
+            .map_err(|reason| SimError::Unstable {
+                body: "the gears".into(),
+                reason: reason.into(),
+                t: self.t,
+            })?;
+        if let Some(c) = &self.chain {
+            self.theta.copy_from_slice(&c.q);
+            self.theta_rate.copy_from_slice(&c.qd);
+            self.joint_torque = servos[1].torque(c.qd[0]);
+        }
+        for si in 0..self.shafts.len() {
+            let (twist, _) = self.twist(&self.shafts[si]);
+            self.shaft_energy[si] = self.shaft_strain(twist);
+        }
+        Ok(servos[0].torque(self.gears[0].wheels[IW].rate))
+    }
+
     /// The spin torques of shafts and loads on each gear's wheels; joint torques into `react`.
     fn spin_inputs(&mut self) {
         let sp = self.p.shaft;
         let mut spin = std::mem::take(&mut self.spin);
         spin.fill(SpinInputs::default());
         for (si, sh) in self.shafts.iter().enumerate() {
-            let win = &self.gears[sh.input_gear].wheels[sh.input_wheel];
             let link_i = sh.input_gear + 1;
-            let (q_out, q_out0, q_out_rate) = match sh.output {
-                ShaftOutput::Joint { index } => (
-                    self.theta[index],
-                    self.theta0[index],
-                    self.theta_rate[index],
-                ),
-                ShaftOutput::InputWheel { gear } => {
-                    let w = &self.gears[gear].wheels[IW];
-                    (w.angle, 0.0, w.rate)
-                }
-            };
-            let twist = sh.eta * win.angle - (q_out - q_out0);
+            let (twist, twist_rate) = self.twist(sh);
             let half = 0.5 * sp.backlash_rad;
             let torque = if twist.abs() <= half {
                 0.0
             } else {
                 sp.stiffness_n_m_per_rad * (twist - half * twist.signum())
-                    + sp.damping_n_m_s_per_rad * (sh.eta * win.rate - q_out_rate)
+                    + sp.damping_n_m_s_per_rad * twist_rate
             };
-            let strain = (twist.abs() - half).max(0.0);
-            self.shaft_energy[si] = 0.5 * sp.stiffness_n_m_per_rad * strain * strain;
+            self.shaft_energy[si] = self.shaft_strain(twist);
             spin[sh.input_gear].torque[sh.input_wheel] -= sh.eta * torque;
             match sh.output {
                 ShaftOutput::Joint { index } => {
@@ -346,15 +463,7 @@ impl MultiratePlant {
                 ShaftOutput::InputWheel { gear } => spin[gear].torque[IW] += torque,
             }
         }
-        if let Some(r) = self.p.rig {
-            let dir = (r.input_speed_radps * r.alpha_rad.cos()).signum();
-            let ramp = if r.ramp_s > 0.0 {
-                (self.t / r.ramp_s).min(1.0)
-            } else {
-                1.0
-            };
-            spin[0].torque[OW1] -= r.load_torque_n_m * dir * ramp;
-        }
+        spin[0].torque[OW1] += self.rig_load();
         let wm = self.p.wheel_motor;
         spin[0].motor = Some((self.u.1, wm.gain_n_m_s_per_rad, wm.torque_limit_n_m));
         self.spin = spin;
@@ -454,6 +563,12 @@ impl MultiratePlant {
                 strain += super::energy::hertz_energy(o.normal, self.shared.k_hertz);
             }
         }
+        if let Some(solver) = &self.implicit {
+            kinetic += solver.link_kinetic;
+            if solver.link_kinetic > top.1 {
+                top = (RBody::Link(1), solver.link_kinetic);
+            }
+        }
         if let Some(world) = &self.links.world {
             for (i, h) in self.links.handles.iter().enumerate() {
                 let ke = world.bodies[*h].kinetic_energy();
@@ -537,92 +652,8 @@ impl MultiratePlant {
         Ok(())
     }
 
-    /// The summary report (call after the run).
-    pub fn report(&self) -> DynamicReport {
-        let stats: Vec<[ContactStats; 5]> = self.gears.iter().map(|g| g.stats.clone()).collect();
-        finish_report(
-            &self.p,
-            self.allowable_n,
-            &stats,
-            &self.motors,
-            self.rig.clone(),
-        )
-    }
-}
-
-impl Plant for MultiratePlant {
-    fn name(&self) -> &'static str {
-        "dynamic"
-    }
-
-    fn time(&self) -> f64 {
-        self.t
-    }
-
-    fn encoders(&self) -> Configuration {
-        let phi = self.phi0 + self.gears.last().map_or(0.0, |g| g.wheels[OW1].angle);
-        Configuration::new(&self.theta, phi)
-    }
-
-    fn step(&mut self, dt: f64, ctrl: &dyn Controller) -> Result<Command, SimError> {
-        let y = self.encoders();
-        if let Some(u) = self
-            .sampler
-            .sample(self.t, y, ctrl, &self.p, &mut self.motors)?
-        {
-            self.u = u;
-        }
-        // The links now: at the velocity of the interval's start.
-        let tau = self.t - self.t_link;
-        for (f, f0) in self.frames.iter_mut().zip(&self.frames0) {
-            *f = f0.advanced(tau);
-        }
-        for i in 0..self.theta.len() {
-            self.theta[i] = self.theta_start[i] + self.theta_rate[i] * tau;
-        }
-        for r in &mut self.react {
-            *r = (Vector::ZERO, Vector::ZERO);
-        }
-        self.spin_inputs();
-        let strength = self.p.contact.material.shear_strength_pa;
-        let mut iw_torque = 0.0;
-        for (gi, gear) in self.gears.iter_mut().enumerate() {
-            let tm = gear.step(
-                dt,
-                &self.frames,
-                &self.konst,
-                &self.shared,
-                &self.spin[gi],
-                &mut self.outs[gi],
-                &mut self.react,
-            );
-            if gi == 0 {
-                iw_torque = tm;
-            }
-            for (k, o) in self.outs[gi].iter().enumerate() {
-                super::reduced::record(&mut gear.stats[k], o, dt, strength, self.konst.r_w);
-                let e = gi * 10 + 2 * k;
-                self.extra[e] = o.normal;
-                self.extra[e + 1] = o.slip_speed;
-                let v = &mut self.contact_vis[gi * 5 + k];
-                v.point = o.point.to_array();
-                v.normal_force = (o.n * o.normal).to_array();
-                v.tangential_force = o.tangential.to_array();
-                v.sliding = o.sliding;
-                v.slip_speed_mps = o.slip_speed;
-                v.tau_max_pa = o.tau;
-            }
-        }
-        for (acc, r) in self.impulse.iter_mut().zip(&self.react) {
-            acc.0 += r.0 * dt;
-            acc.1 += r.1 * dt;
-        }
-        self.t += dt;
-        self.since_link += 1;
-        if self.since_link >= self.link_every {
-            self.link_step()?;
-            self.since_link = 0;
-        }
+    /// After the bodies moved: guards, energy balance, motor statistics, trace values.
+    fn finish_step(&mut self, iw_torque: f64, dt: f64) -> Result<Command, SimError> {
         self.guard()?;
         self.energy_check(iw_torque, dt)?;
         // Motors.
@@ -647,6 +678,111 @@ impl Plant for MultiratePlant {
             }
         }
         Ok(self.sampler.command)
+    }
+
+    /// Contact statistics, trace values and contact visuals from this step's outcomes.
+    fn record_outs(&mut self, dt: f64) {
+        let strength = self.p.contact.material.shear_strength_pa;
+        for (gi, gear) in self.gears.iter_mut().enumerate() {
+            for (k, o) in self.outs[gi].iter().enumerate() {
+                super::reduced::record(&mut gear.stats[k], o, dt, strength, self.konst.r_w);
+                let e = gi * 10 + 2 * k;
+                self.extra[e] = o.normal;
+                self.extra[e + 1] = o.slip_speed;
+                let v = &mut self.contact_vis[gi * 5 + k];
+                v.point = o.point.to_array();
+                v.normal_force = (o.n * o.normal).to_array();
+                v.tangential_force = o.tangential.to_array();
+                v.sliding = o.sliding;
+                v.slip_speed_mps = o.slip_speed;
+                v.tau_max_pa = o.tau;
+            }
+        }
+    }
+
+    /// The summary report (call after the run).
+    pub fn report(&self) -> DynamicReport {
+        if let (Some(sv), true) = (&self.implicit, std::env::var("NHSIM_DEBUG").is_ok()) {
+            eprintln!("solves {} unconverged {}", sv.solves, sv.unconverged);
+        }
+        let stats: Vec<[ContactStats; 5]> = self.gears.iter().map(|g| g.stats.clone()).collect();
+        finish_report(
+            &self.p,
+            self.allowable_n,
+            &stats,
+            &self.motors,
+            self.rig.clone(),
+        )
+    }
+}
+
+impl Plant for ReducedPlant {
+    fn name(&self) -> &'static str {
+        "dynamic"
+    }
+
+    fn time(&self) -> f64 {
+        self.t
+    }
+
+    fn encoders(&self) -> Configuration {
+        let phi = self.phi0 + self.gears.last().map_or(0.0, |g| g.wheels[OW1].angle);
+        Configuration::new(&self.theta, phi)
+    }
+
+    fn step(&mut self, dt: f64, ctrl: &dyn Controller) -> Result<Command, SimError> {
+        let y = self.encoders();
+        if let Some(u) = self
+            .sampler
+            .sample(self.t, y, ctrl, &self.p, &mut self.motors)?
+        {
+            self.u = u;
+        }
+        if self.implicit.is_some() {
+            let iw_torque = self.implicit_step(dt)?;
+            self.record_outs(dt);
+            self.t += dt;
+            return self.finish_step(iw_torque, dt);
+        }
+        // The links now: at the velocity of the interval's start.
+        let tau = self.t - self.t_link;
+        for (f, f0) in self.frames.iter_mut().zip(&self.frames0) {
+            *f = f0.advanced(tau);
+        }
+        for i in 0..self.theta.len() {
+            self.theta[i] = self.theta_start[i] + self.theta_rate[i] * tau;
+        }
+        for r in &mut self.react {
+            *r = (Vector::ZERO, Vector::ZERO);
+        }
+        self.spin_inputs();
+        let mut iw_torque = 0.0;
+        for (gi, gear) in self.gears.iter_mut().enumerate() {
+            let tm = gear.step(
+                dt,
+                &self.frames,
+                &self.konst,
+                &self.shared,
+                &self.spin[gi],
+                &mut self.outs[gi],
+                &mut self.react,
+            );
+            if gi == 0 {
+                iw_torque = tm;
+            }
+        }
+        self.record_outs(dt);
+        for (acc, r) in self.impulse.iter_mut().zip(&self.react) {
+            acc.0 += r.0 * dt;
+            acc.1 += r.1 * dt;
+        }
+        self.t += dt;
+        self.since_link += 1;
+        if self.since_link >= self.link_every {
+            self.link_step()?;
+            self.since_link = 0;
+        }
+        self.finish_step(iw_torque, dt)
     }
 
     fn trace_columns(&self) -> Vec<String> {
