@@ -109,7 +109,7 @@ pub struct RunArgs {
     #[arg(long, value_enum)]
     pub plant: Option<PlantArg>,
     /// Integrate the dynamic plant the reference way: every body in rapier at one time step
-    /// (about 10× slower than the default multirate integrator, same physics).
+    /// (`dt_s`, 20–100× slower than the default implicit integrator; the same physics).
     #[arg(long)]
     pub exact: bool,
     /// Output directory (default: out/<scene name>).
@@ -141,7 +141,7 @@ pub struct CheckArgs {
     /// Scenes to check (default: every shipped scene with [expect] entries).
     pub scenes: Vec<String>,
     /// Integrate the dynamic plant the reference way: every body in rapier at one time step
-    /// (about 10× slower than the default multirate integrator, same physics).
+    /// (`dt_s`, 20–100× slower than the default implicit integrator; the same physics).
     #[arg(long)]
     pub exact: bool,
 }
@@ -177,7 +177,7 @@ pub struct SweepArgs {
     #[arg(long, value_enum)]
     pub plant: Option<PlantArg>,
     /// Integrate the dynamic plant the reference way: every body in rapier at one time step
-    /// (about 10× slower than the default multirate integrator, same physics).
+    /// (`dt_s`, 20–100× slower than the default implicit integrator; the same physics).
     #[arg(long)]
     pub exact: bool,
 

@@ -81,28 +81,75 @@ fn preload_whose_shear_exceeds_the_strength_sets_shear_exceeded() {
     );
 }
 
+/// The reference integrator converges in dt: halving it moves the rig's ratio by < 1e-4.
 #[test]
-fn halving_dt_changes_the_rig_ratio_by_less_than_1e_4() {
-    let base = src("gear/rig");
-    let fine = base.replace("preload_n = 50.0", "preload_n = 50.0\ndt_s = 5e-6");
-    let a = run_src("gear/rig", base, PlantKind::Dynamic);
+fn halving_dt_changes_the_exact_rig_ratio_by_less_than_1e_4() {
+    let base = src("gear/rig").replace(
+        "preload_n = 50.0",
+        "preload_n = 50.0\nintegrator = \"exact\"",
+    );
+    let fine = base.replace(
+        "integrator = \"exact\"",
+        "integrator = \"exact\"\ndt_s = 5e-6",
+    );
+    let a = run_src("gear/rig", &base, PlantKind::Dynamic);
     let b = run_src("gear/rig", &fine, PlantKind::Dynamic);
     let (ra, rb) = (
         a.dynamic.unwrap().rig.unwrap().ratio,
         b.dynamic.unwrap().rig.unwrap().ratio,
     );
-    eprintln!("ratio dt 1e-5: {ra}, dt 5e-6: {rb}");
+    eprintln!("exact ratio dt 1e-5: {ra}, dt 5e-6: {rb}");
     assert!((ra - rb).abs() < 1e-4, "{ra} vs {rb}");
+}
+
+/// The implicit integrator's steady states do not depend on dt: at α = 60° (spin at OW₁
+/// saturates the equator wheels' budget) the ratio at dt = 1e-3, 5e-4 (the default) and 1e-4
+/// agrees to 2e-6 (its error is 4e-4), and it stays within 2 % of the error of the exact
+/// integrator at dt = 1e-5 (tested below).
+#[test]
+fn implicit_rig_ratio_does_not_depend_on_dt() {
+    let base = src("gear/rig-alpha60");
+    let ratios: Vec<f64> = ["1e-3", "5e-4", "1e-4"]
+        .iter()
+        .map(|dt| {
+            let text = base.replace("[dynamic]", &format!("[dynamic]\nimplicit_dt_s = {dt}"));
+            let r = run_src("gear/rig-alpha60", &text, PlantKind::Dynamic);
+            r.dynamic.unwrap().rig.unwrap().ratio
+        })
+        .collect();
+    eprintln!("implicit ratio at dt 1e-3 / 5e-4 / 1e-4: {ratios:?}");
+    for r in &ratios[1..] {
+        assert!((r - ratios[0]).abs() < 2e-6, "{ratios:?}");
+    }
+}
+
+/// Experiment A on the implicit integrator: the final angles at the default dt = 5e-4 s are
+/// within 0.05° of the run at dt = 1e-4 s (issue 7).
+#[test]
+fn implicit_experiment_a_final_angles_converge_in_dt() {
+    let base = src("paper/expA-dynamic");
+    let run_at = |dt: &str| {
+        let text = base.replace("[dynamic]", &format!("[dynamic]\nimplicit_dt_s = {dt}"));
+        run_src("paper/expA-dynamic", &text, PlantKind::Dynamic).final_theta_deg
+    };
+    let (coarse, fine) = (run_at("5e-4"), run_at("1e-4"));
+    eprintln!("expA final θ at dt 5e-4: {coarse:?}, at 1e-4: {fine:?}");
+    for (a, b) in coarse.iter().zip(&fine) {
+        assert!((a - b).abs() < 0.05, "{coarse:?} vs {fine:?}");
+    }
 }
 
 #[test]
 fn unstable_run_stops_with_an_error_naming_the_body_and_time() {
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("unstable.toml");
-    // dt = 2e-4 s is far past the explicit limit (≈1.5e-5 s) of the stiff steel contacts.
+    // dt = 2e-4 s is far past the explicit limit (≈1.5e-5 s) of the reference integrator.
     std::fs::write(
         &f,
-        src("gear/rig").replace("preload_n = 50.0", "preload_n = 50.0\ndt_s = 2e-4"),
+        src("gear/rig").replace(
+            "preload_n = 50.0",
+            "preload_n = 50.0\nintegrator = \"exact\"\ndt_s = 2e-4",
+        ),
     )
     .unwrap();
     let out = Command::cargo_bin("nhsim")
@@ -157,10 +204,10 @@ fn feedback_scene_on_the_dynamic_plant_shows_its_saturation() {
     assert!(s.error_index_deg.is_finite());
 }
 
-/// The multirate integrator (the rig's default) against the reference one: the same ratio
-/// error to 10 % of itself plus 5e-6 (it is 4e-5 … 4e-4 here), with and without spin at OW₁.
+/// The implicit integrator (the default) against the reference one: the same rig ratio error
+/// to 2 % of itself plus 2e-6 (it is 4e-5 … 4e-4 here), with and without spin at OW₁.
 #[test]
-fn multirate_rig_ratio_matches_the_exact_integrator() {
+fn implicit_rig_ratio_matches_the_exact_integrator() {
     for alpha in ["0.0", "30.0", "60.0"] {
         let base = src("gear/rig").replace("alpha_deg = 30.0", &format!("alpha_deg = {alpha}"));
         let exact = base.replace(
@@ -169,17 +216,18 @@ fn multirate_rig_ratio_matches_the_exact_integrator() {
         );
         let a = rig_ratio_error(&run_src("gear/rig", &base, PlantKind::Dynamic));
         let b = rig_ratio_error(&run_src("gear/rig", &exact, PlantKind::Dynamic));
-        eprintln!("α = {alpha}°: ratio error multirate {a:+.3e}, exact {b:+.3e}");
+        eprintln!("α = {alpha}°: ratio error implicit {a:+.4e}, exact {b:+.4e}");
         assert!(
-            (a - b).abs() < 0.1 * b.abs() + 5e-6,
+            (a - b).abs() < 0.02 * b.abs() + 2e-6,
             "α = {alpha}°: {a} vs {b}"
         );
     }
 }
 
-/// dt = 5e-5 s is past the explicit limit: energy grows without work before any ball leaves its
-/// wheels, and the energy balance stops the run naming the body, the contact and the time, on
-/// both integrators; the trace up to then is kept and no summary is written.
+/// dt = 5e-5 s is past the reference integrator's explicit limit: energy grows without work
+/// before any ball leaves its wheels, and the energy balance stops the run naming the body,
+/// the contact and the time; the trace up to then is kept and no summary is written. (Backward
+/// Euler only dissipates; the implicit plant runs the same guard against defects.)
 #[test]
 fn energy_growth_without_work_stops_the_run_naming_body_contact_and_time() {
     let dir = tempfile::tempdir().unwrap();
@@ -189,27 +237,21 @@ fn energy_growth_without_work_stops_the_run_naming_body_contact_and_time() {
         src("gear/rig").replace("preload_n = 50.0", "preload_n = 50.0\ndt_s = 5e-5"),
     )
     .unwrap();
-    for extra in [None, Some("--exact")] {
-        let out = dir.path().join(format!("o{}", extra.is_some()));
-        let a = Command::cargo_bin("nhsim")
-            .unwrap()
-            .args(["run", f.to_str().unwrap(), "--out"])
-            .arg(&out)
-            .args(extra)
-            .assert()
-            .code(3);
-        let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
-        assert!(err.contains("energy balance"), "{extra:?}: {err}");
-        assert!(
-            err.contains("most loaded contact: gear 1 "),
-            "{extra:?}: {err}"
-        );
-        assert!(
-            err.contains("of gear 1") && err.contains("unstable at t = "),
-            "{extra:?}: {err}"
-        );
-        let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
-        assert!(trace.lines().count() > 1, "{extra:?}: empty trace");
-        assert!(!out.join("summary.json").exists());
-    }
+    let out = dir.path().join("o");
+    let a = Command::cargo_bin("nhsim")
+        .unwrap()
+        .args(["run", f.to_str().unwrap(), "--exact", "--out"])
+        .arg(&out)
+        .assert()
+        .code(3);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("energy balance"), "{err}");
+    assert!(err.contains("most loaded contact: gear 1 "), "{err}");
+    assert!(
+        err.contains("of gear 1") && err.contains("unstable at t = "),
+        "{err}"
+    );
+    let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    assert!(trace.lines().count() > 1, "empty trace");
+    assert!(!out.join("summary.json").exists());
 }

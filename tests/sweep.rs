@@ -228,11 +228,13 @@ fn results_are_identical_whatever_the_jobs_and_shards() {
 fn failed_and_invalid_cases_are_recorded_and_the_study_goes_on() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("s");
-    // dt = 2e-4 s is far past the explicit limit of the steel contacts: the ball is ejected.
+    // dt = 2e-4 s is far past the reference integrator's explicit limit: the ball is ejected.
     nhsim()
         .args([
             "sweep",
             "gear/rig",
+            "--set",
+            "dynamic.integrator=exact",
             "--set",
             "dynamic.dt_s=1e-5,2e-4",
             "--no-plot",

@@ -108,9 +108,10 @@ pub struct Traction {
     pub sliding: bool,
     /// Use of the friction budget, √((|F|/μN)² + (M/M_s)²) ≤ 1.
     pub utilisation: f64,
-    /// The factor the stuck prediction was divided by to meet the budget (1 when not
-    /// sliding): the secant stiffness of a sliding step is [`TractionLaw::stick_tangent`] / it.
-    pub capping: f64,
+    /// Per component (rolling, lateral, spin), the factor the stuck response to the slip was
+    /// divided by to meet the budget (1 when not sliding): the secant stiffness of a sliding
+    /// step is [`TractionLaw::stick_tangent`] / it.
+    pub capping: [f64; 3],
 }
 
 impl TractionLaw {
@@ -203,26 +204,77 @@ impl TractionLaw {
         let lam_s = g * c.powi(4) * self.creep.c33 / kth;
         let v_roll = kin.rolling_speed.max(0.0);
         let old = *state;
-        let mut u = [0.0; 2];
-        let mut force = [0.0; 2];
-        for i in 0..2 {
-            u[i] = (old.u[i] + kin.slip_velocity[i] * dt) / (1.0 + v_roll * dt / lam[i]);
-            force[i] = -kt * (u[i] + self.damping_time_s * (u[i] - old.u[i]) / dt);
-        }
-        let mut th = (old.theta + kin.spin_rate * dt) / (1.0 + v_roll * dt / lam_s);
-        let mut torque = -kth * (th + self.damping_time_s * (th - old.theta) / dt);
+        // Relaxation factors D and the increments a = u₀ + s dt (rolling, lateral, spin).
+        let d = [
+            1.0 + v_roll * dt / lam[0],
+            1.0 + v_roll * dt / lam[1],
+            1.0 + v_roll * dt / lam_s,
+        ];
+        let inc = [
+            old.u[0] + kin.slip_velocity[0] * dt,
+            old.u[1] + kin.slip_velocity[1] * dt,
+            old.theta + kin.spin_rate * dt,
+        ];
         let f_max = self.mu * n;
         let m_max = self.spin_coeff * self.mu * n * c;
-        let util = ((force[0].hypot(force[1]) / f_max).powi(2) + (torque / m_max).powi(2)).sqrt();
-        let sliding = util > 1.0;
-        if sliding {
-            for i in 0..2 {
-                force[i] /= util;
-                u[i] = -force[i] / kt;
+        let k = [kt, kt, kth];
+        let cap = [f_max, f_max, m_max];
+        let olds = [old.u[0], old.u[1], old.theta];
+        let beta = self.damping_time_s / dt;
+        // Forces at plastic rate x = γ dt: u = a/(D + x), F = −k((1 + β)u − βu₀).
+        let at = |x: f64| {
+            let mut u = [0.0; 3];
+            let mut f = [0.0; 3];
+            for i in 0..3 {
+                u[i] = inc[i] / (d[i] + x);
+                f[i] = -k[i] * ((1.0 + beta) * u[i] - beta * olds[i]);
             }
-            torque /= util;
-            th = -torque / kth;
+            (u, f)
+        };
+        let util_of =
+            |f: &[f64; 3]| ((f[0].hypot(f[1]) / f_max).powi(2) + (f[2] / m_max).powi(2)).sqrt();
+        let (mut u, mut f) = at(0.0);
+        let util = util_of(&f);
+        let sliding = util > 1.0;
+        let mut capping = [1.0; 3];
+        if sliding {
+            // Backward Euler of the bristles with radial plastic flow in the budget's scaled
+            // space, u̇ = s − (V/λ)u − γu: find x = γ dt ≥ 0 that puts the elastic force on
+            // the budget, Σ (k a/(cap (D + x)))² = 1. Its steady state, u = s/(V/λ + γ), does
+            // not depend on dt (a plain radial return of the trial does). h(x) is convex and
+            // decreasing, so Newton from the lower bound √Σc² − max D converges from below.
+            let cs = [0, 1, 2].map(|i| k[i] * inc[i] / cap[i]);
+            let norm = (cs[0] * cs[0] + cs[1] * cs[1] + cs[2] * cs[2]).sqrt();
+            let d_max = d[0].max(d[1]).max(d[2]);
+            let mut x: f64 = (norm - d_max).max(0.0);
+            if norm > d[0].min(d[1]).min(d[2]) {
+                for _ in 0..20 {
+                    let mut h = -1.0;
+                    let mut dh = 0.0;
+                    for i in 0..3 {
+                        let e = d[i] + x;
+                        h += cs[i] * cs[i] / (e * e);
+                        dh -= 2.0 * cs[i] * cs[i] / (e * e * e);
+                    }
+                    if h <= 1e-14 || dh >= 0.0 {
+                        break;
+                    }
+                    x -= h / dh;
+                }
+            }
+            (u, f) = at(x);
+            // The damping term may still exceed the budget: scale onto it.
+            let util2 = util_of(&f).max(1.0);
+            for i in 0..3 {
+                f[i] /= util2;
+                u[i] = -f[i] / k[i];
+                capping[i] = (d[i] + x) / d[i] * util2;
+            }
         }
+        let force = [f[0], f[1]];
+        let torque = f[2];
+        let th = u[2];
+        let u = [u[0], u[1]];
         let slip = [
             kin.slip_velocity[0] - (u[0] - old.u[0]) / dt,
             kin.slip_velocity[1] - (u[1] - old.u[1]) / dt,
@@ -235,7 +287,7 @@ impl TractionLaw {
             slip_speed: slip[0].hypot(slip[1]),
             sliding,
             utilisation: util.min(1.0),
-            capping: util.max(1.0),
+            capping,
         }
     }
 }

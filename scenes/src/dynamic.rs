@@ -48,17 +48,11 @@ pub(crate) fn validate(
     }
     p.dt_s = pos("dt_s", d.dt_s, 1e-5)?;
     v.range(&f("dt_s"), p.dt_s, 0.0, 1e-3, false)?;
-    // Multirate is the default where it is validated against the reference (the rig); arms
-    // default to the reference until the multirate joint-1 drift is resolved (README).
+    // The implicit integrator is the default; `exact` is the reference (README, Performance).
     p.integrator = match d.integrator {
         Some(crate::schema::IntegratorSpec::Exact) => Integrator::Exact,
-        Some(crate::schema::IntegratorSpec::Multirate) => Integrator::Multirate,
-        Some(crate::schema::IntegratorSpec::Implicit) => Integrator::Implicit,
-        None if rig.is_some() => Integrator::Multirate,
-        None => Integrator::Exact,
+        Some(crate::schema::IntegratorSpec::Implicit) | None => Integrator::Implicit,
     };
-    p.link_dt_s = d.link_dt_s.unwrap_or(p.dt_s);
-    v.range(&f("link_dt_s"), p.link_dt_s, p.dt_s, 1e-3, true)?;
     p.control_period_s = pos("control_period_s", d.control_period_s, 1e-3)?;
     p.implicit_dt_s = d.implicit_dt_s.unwrap_or(p.implicit_dt_s);
     v.range(

@@ -22,10 +22,11 @@ pub fn exercise(data: &[u8]) -> Result<(), String> {
                 return Err(format!("accepted dt_s = {}", scene.dt_s));
             }
             let d = &scene.dynamic;
-            if !(d.dt_s.is_finite() && d.dt_s > 0.0 && d.link_dt_s >= d.dt_s) {
+            let ok = |x: f64| x.is_finite() && x > 0.0 && x <= d.control_period_s;
+            if !(ok(d.dt_s) && ok(d.implicit_dt_s)) {
                 return Err(format!(
-                    "accepted dynamic dt {} / link dt {}",
-                    d.dt_s, d.link_dt_s
+                    "accepted dynamic dt {} / implicit dt {} (control period {})",
+                    d.dt_s, d.implicit_dt_s, d.control_period_s
                 ));
             }
             if !(d.gear.preload_n().is_finite() && d.gear.preload_n() > 0.0) {

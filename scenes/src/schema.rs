@@ -237,8 +237,6 @@ fn default_ramp() -> f64 {
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum IntegratorSpec {
-    /// Reduced coordinates for the gears, rapier for the links (fast).
-    Multirate,
     /// Every body in rapier at one time step (the reference).
     Exact,
     /// Reduced coordinates throughout, backward Euler at `implicit_dt_s` (fastest).
@@ -249,14 +247,12 @@ pub enum IntegratorSpec {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DynamicSpec {
-    /// Time step [s] (default 1e-5: physical SUJ2 stiffness; of the gears when multirate).
+    /// Time step of the `exact` integrator [s] (default 1e-5: its explicit limit at physical
+    /// SUJ2 stiffness is ≈ 1.5e-5 s).
     pub dt_s: Option<f64>,
-    /// `multirate` (gears in reduced coordinates, links every `link_dt_s`; the default for a
-    /// `[rig]` scene) or `exact` (every body in rapier at `dt_s`: the reference; the default
-    /// for an arm).
+    /// `implicit` (the default: reduced coordinates, backward Euler at `implicit_dt_s`) or
+    /// `exact` (every body in rapier at `dt_s`: the reference, 20–100× slower).
     pub integrator: Option<IntegratorSpec>,
-    /// Time step of the links for the multirate integrator [s] (default: `dt_s`).
-    pub link_dt_s: Option<f64>,
     /// Time step of the implicit integrator [s] (default 5e-4; at most the control period).
     pub implicit_dt_s: Option<f64>,
     /// Controller period [s] (default 1e-3).

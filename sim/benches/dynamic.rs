@@ -1,7 +1,6 @@
-//! Real-time factor of the dynamic plant at physical SUJ2 stiffness, on the three integrators:
-//! `exact` (every body in rapier, dt = 1e-5 s), `multirate` (gears in reduced coordinates at
-//! dt = 1e-5 s, links in rapier at the same step) and `implicit` (reduced coordinates
-//! throughout, backward Euler at its default dt = 5e-4 s). Scenes: the one-gear rig at α = 30°, 50 N and at
+//! Real-time factor of the dynamic plant at physical SUJ2 stiffness, on both integrators:
+//! `exact` (every body in rapier, dt = 1e-5 s, the reference) and `implicit` (reduced
+//! coordinates throughout, backward Euler at its default dt = 5e-4 s). Scenes: the one-gear rig at α = 30°, 50 N and at
 //! the reference point α = 80°, 120 N; the three-gear arm of experiment A; the 4-joint
 //! prototype arm. Criterion reports the time per 0.01 s of simulated time; real-time factor =
 //! 0.01 s / that time.

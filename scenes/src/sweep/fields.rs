@@ -66,11 +66,7 @@ pub const FIELDS: &[Field] = &[
     f("rig.ramp_s", Number),
     f("rig.duration_s", Number),
     f("dynamic.dt_s", Number),
-    f(
-        "dynamic.integrator",
-        Choice(&["multirate", "exact", "implicit"]),
-    ),
-    f("dynamic.link_dt_s", Number),
+    f("dynamic.integrator", Choice(&["implicit", "exact"])),
     f("dynamic.implicit_dt_s", Number),
     f("dynamic.control_period_s", Number),
     f("dynamic.trace_interval_s", Number),

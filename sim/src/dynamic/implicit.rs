@@ -31,7 +31,7 @@
 //! The links form a planar serial chain on vertical revolute joints ([`PlanarChain`]): its mass
 //! matrix and velocity (Coriolis, centripetal) terms are written out, not taken from rapier,
 //! whose multibodies cannot be linearised against the contacts. The wheels' and tips' masses
-//! ride with their links as in the multirate integrator.
+//! ride with their links (see [`super::reduced`]).
 
 // Index loops run over parallel arrays (Jacobian rows, forces, stiffnesses): clearer as indices.
 #![allow(clippy::needless_range_loop)]
@@ -91,6 +91,20 @@ impl PlanarChain {
         self.q.len()
     }
 
+    /// Origin of link l (0: the base) [m].
+    pub fn origin(&self, l: usize) -> Vector {
+        if l == 0 {
+            Vector::ZERO
+        } else {
+            self.joints[l - 1]
+        }
+    }
+
+    /// Heading of link l about z [rad].
+    pub fn heading(&self, l: usize) -> f64 {
+        self.psi[l]
+    }
+
     /// Joint positions and link headings from q.
     pub fn update(&mut self) {
         for l in 1..=self.len() {
@@ -121,14 +135,10 @@ impl PlanarChain {
 
     /// The links' frames (0: the base).
     pub fn frames(&self, out: &mut [LinkFrame]) {
-        out[0] = LinkFrame::default();
-        for l in 1..=self.len() {
-            let o = self.joints[l - 1];
-            out[l] = LinkFrame {
-                o,
+        for (l, f) in out.iter_mut().enumerate() {
+            *f = LinkFrame {
+                o: self.origin(l),
                 psi: self.psi[l],
-                v_o: self.point_velocity(l, o, &self.qd),
-                w_z: self.qd[..l].iter().sum(),
             };
         }
     }
@@ -642,9 +652,9 @@ fn evaluate(
     let mut state = lin.state;
     let tr = sh.law.step(&mut state, &kin, &patch, dt);
     let st = sh.law.stick_tangent(&patch, rolling, dt);
-    let sigma = tr.capping.max(1.0);
+    let cap = tr.capping.map(|c| c.max(1.0));
     lin.f = [normal, tr.force[0], tr.force[1], tr.spin_torque];
-    lin.k = [kn, st[0] / sigma, st[1] / sigma, st[2] / sigma];
+    lin.k = [kn, st[0] / cap[0], st[1] / cap[1], st[2] / cap[2]];
     lin.trial = state;
     lin.tr = tr;
     lin.rolling = rolling;

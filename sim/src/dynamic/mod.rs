@@ -31,24 +31,22 @@ pub mod contact_model;
 pub(crate) mod energy;
 pub mod geometry;
 pub(crate) mod implicit;
+pub mod implicit_plant;
 pub mod params;
 mod reduced;
-pub mod reduced_plant;
 pub mod rig;
 pub mod stats;
 
-pub use reduced_plant::ReducedPlant;
+pub use implicit_plant::ImplicitPlant;
 
-/// The dynamic plant with the integrator `p` names: [`ReducedPlant`] or the reference
+/// The dynamic plant with the integrator `p` names: [`ImplicitPlant`] or the reference
 /// [`DynamicPlant`].
 pub fn new_plant(
     p: params::DynamicParams,
     x0: &Configuration,
 ) -> Result<Box<dyn Plant + Send>, SimError> {
     Ok(match p.integrator {
-        params::Integrator::Multirate | params::Integrator::Implicit => {
-            Box::new(ReducedPlant::new(p, x0)?)
-        }
+        params::Integrator::Implicit => Box::new(ImplicitPlant::new(p, x0)?),
         params::Integrator::Exact => Box::new(DynamicPlant::new(p, x0)?),
     })
 }

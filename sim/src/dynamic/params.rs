@@ -169,29 +169,24 @@ pub struct RigParams {
 /// How the dynamic plant is integrated (the physics is the same).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Integrator {
-    /// Reduced coordinates for the gears (wheel spins implicit against their contacts),
-    /// rapier for the links every `link_dt_s` ([`super::ReducedPlant`]).
-    #[default]
-    Multirate,
-    /// Every body in rapier at one explicit time step: the reference ([`super::DynamicPlant`]).
-    Exact,
     /// Reduced coordinates throughout (gears, shafts, motors and the planar link chain),
-    /// backward Euler with Newton iterations at `implicit_dt_s` ([`super::implicit`]).
+    /// backward Euler with Newton iterations at `implicit_dt_s` ([`super::ImplicitPlant`]).
+    #[default]
     Implicit,
+    /// Every body in rapier at one explicit time step `dt_s`: the reference
+    /// ([`super::DynamicPlant`]).
+    Exact,
 }
 
 /// Everything the dynamic plant needs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DynamicParams {
-    /// Time step [s] of the explicit integrators (of the gears, for [`Integrator::Multirate`]).
+    /// Time step of the reference integrator [`Integrator::Exact`] [s].
     pub dt_s: f64,
     /// Time step [s] of [`Integrator::Implicit`].
     pub implicit_dt_s: f64,
     /// The integrator.
     pub integrator: Integrator,
-    /// Time step of the links' rapier step for [`Integrator::Multirate`] [s] (rounded to a
-    /// whole number of `dt_s`).
-    pub link_dt_s: f64,
     /// Controller period [s] (commands held in between).
     pub control_period_s: f64,
     /// Gravity along −z [m/s²] (the joint axes are vertical, as on the planar prototype).
@@ -237,8 +232,7 @@ impl DynamicParams {
         Self {
             dt_s: 1e-5,
             implicit_dt_s: 5e-4,
-            integrator: Integrator::Multirate,
-            link_dt_s: 1e-5,
+            integrator: Integrator::Implicit,
             control_period_s: 1e-3,
             gravity_mps2: 9.81,
             gear: GearParams::prototype(preload_n),

@@ -1,17 +1,15 @@
-//! [`ReducedPlant`]: the dynamic plant integrated in reduced coordinates (see
-//! [`super::reduced`]), with the links stepped by rapier every `link_dt_s` and the gears every
-//! `dt_s`. Same parameters, reports, trace columns and viewer bodies as
+//! [`ImplicitPlant`]: the dynamic plant in reduced coordinates (see [`super::reduced`]),
+//! every gear, shaft, motor and link advanced together by the implicit integrator
+//! ([`super::implicit`]). Same parameters, reports, trace columns and viewer bodies as
 //! [`super::DynamicPlant`], which stays the reference (`--exact`).
 
 use super::implicit::{ImplicitSolver, PlanarChain, Servo, StepInputs};
-use super::params::{DynamicParams, Integrator};
-use super::reduced::{
-    ContactOut, LinkFrame, RBall, RConst, RGear, RSpring, RWheel, Reactions, SpinInputs,
-};
+use super::params::DynamicParams;
+use super::reduced::{ContactOut, LinkFrame, RBall, RConst, RGear, RSpring, RWheel};
 use super::stats::{ContactStats, DynamicReport, MotorStats, RigStats, CONTACT_NAMES};
 use super::{
-    build_links, build_visuals, finish_report, wheel_mass, ContactShared, GearBodies, Sampler,
-    Shaft, ShaftOutput, IW, OW1, OW2, SW2,
+    build_visuals, finish_report, wheel_mass, ContactShared, GearBodies, Sampler, Shaft,
+    ShaftOutput, IW, OW1, OW2, SW2,
 };
 use crate::config::{Command, Configuration};
 use crate::controller::Controller;
@@ -20,7 +18,7 @@ use crate::visual::{BodyPose, BodyVisual, ContactVisual, ShaftVisual};
 use crate::SimError;
 use nhsim_contact::BristleState;
 use rapier3d_f64::math::{Rotation, Vector};
-use rapier3d_f64::prelude::*;
+use rapier3d_f64::prelude::MassProperties;
 
 /// A body of the reduced model, for viewers and messages.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -31,36 +29,18 @@ pub(crate) enum RBody {
     Tip(usize, usize),
 }
 
-/// The links: rapier bodies on revolute joints (an arm), or fixed frames (the rig).
-struct Links {
-    world: Option<PhysicsWorld>,
-    handles: Vec<RigidBodyHandle>,
-    joint_motor: Option<ImpulseJointHandle>,
-}
-
-/// The dynamic plant in reduced coordinates, multirate.
-pub struct ReducedPlant {
+/// The dynamic plant in reduced coordinates, integrated implicitly.
+pub struct ImplicitPlant {
     p: DynamicParams,
-    links: Links,
-    /// Link frames at the start of the current link interval, and now.
-    frames0: Vec<LinkFrame>,
+    /// The links (fixed on the rig: its joint angle α is not an unknown) and their frames.
+    chain: PlanarChain,
     frames: Vec<LinkFrame>,
-    /// Gear steps per link step, and how many have run since the last one.
-    link_every: usize,
-    since_link: usize,
-    /// Impulses of the gears' reactions on each link since the last link step [N·s, N·m·s].
-    impulse: Reactions,
-    react: Reactions,
+    solver: ImplicitSolver,
     gears: Vec<RGear>,
     shafts: Vec<Shaft>,
-    theta: Vec<f64>,
     theta0: Vec<f64>,
-    /// θ at the start of the link interval, and θ̇ over it.
-    theta_start: Vec<f64>,
-    theta_rate: Vec<f64>,
     phi0: f64,
     t: f64,
-    t_link: f64,
     sampler: Sampler,
     u: (f64, f64),
     shared: ContactShared,
@@ -71,31 +51,13 @@ pub struct ReducedPlant {
     rig: Option<RigStats>,
     extra: Vec<f64>,
     outs: Vec<[ContactOut; 5]>,
-    /// Spin inputs of each gear this step (kept to avoid an allocation per step).
-    spin: Vec<SpinInputs>,
     energy: super::energy::EnergyGuard,
     shaft_energy: Vec<f64>,
     visuals: Vec<(RBody, BodyVisual)>,
     contact_vis: Vec<ContactVisual>,
-    /// The implicit integrator's workspace and link chain ([`Integrator::Implicit`]).
-    implicit: Option<ImplicitSolver>,
-    chain: Option<PlanarChain>,
 }
 
-fn frame_of(b: &RigidBody) -> LinkFrame {
-    let q = b.rotation();
-    let psi = 2.0 * q.z.atan2(q.w);
-    let o = b.translation();
-    let w = b.angvel();
-    LinkFrame {
-        o,
-        psi,
-        v_o: b.velocity_at_point(o),
-        w_z: w.z,
-    }
-}
-
-impl ReducedPlant {
+impl ImplicitPlant {
     /// Builds the plant at configuration `x0` (ignored for the rig, whose α is fixed).
     pub fn new(p: DynamicParams, x0: &Configuration) -> Result<Self, SimError> {
         let m = p.joints();
@@ -109,7 +71,6 @@ impl ReducedPlant {
                 x0.joints()
             )));
         }
-        let link_every = (p.link_dt_s / p.dt_s).round().max(1.0) as usize;
         let theta0: Vec<f64> = match rig {
             Some(r) => vec![r.alpha_rad],
             None => x0.theta().to_vec(),
@@ -172,47 +133,31 @@ impl ReducedPlant {
             mp
         };
         let lengths: Vec<f64> = p.links.iter().map(|l| l.length_m).collect();
-        let built = build_links(&p, &theta0, &|i| carried(i, &lengths));
-        let (mut world, handles, origins, headings, joint_motor) = built;
-        world.integration_parameters.dt = p.link_dt_s;
-        let implicit = p.integrator == Integrator::Implicit;
-        let chain = (implicit && rig.is_none()).then(|| {
-            // The same mass properties as the rapier links: own plus carried.
-            let mps: Vec<MassProperties> = (0..m)
-                .map(|i| {
-                    let lp = p.links[i];
-                    MassProperties::new(
-                        Vector::new(0.5 * lp.length_m, 0.0, 0.0),
-                        lp.mass_kg,
-                        Vector::new(lp.inertia_kg_m2 * 0.1, lp.inertia_kg_m2, lp.inertia_kg_m2),
-                    ) + carried(i + 1, &lengths)
-                })
-                .collect();
-            let mut c = PlanarChain::new(
-                mps.iter().map(|mp| mp.mass()).collect(),
-                mps.iter().map(|mp| mp.local_com).collect(),
-                mps.iter()
-                    .map(|mp| mp.reconstruct_inertia_matrix().z_axis.z)
-                    .collect(),
-                lengths.clone(),
-            );
-            c.q.copy_from_slice(&theta0);
-            c.update();
-            c
-        });
-        let frames0: Vec<LinkFrame> = handles
-            .iter()
-            .map(|h| frame_of(&world.bodies[*h]))
+        // The links' mass properties: their own plus what they carry (as the exact plant's).
+        let mps: Vec<MassProperties> = (0..m)
+            .map(|i| {
+                let lp = p.links[i];
+                MassProperties::new(
+                    Vector::new(0.5 * lp.length_m, 0.0, 0.0),
+                    lp.mass_kg,
+                    Vector::new(lp.inertia_kg_m2 * 0.1, lp.inertia_kg_m2, lp.inertia_kg_m2),
+                ) + carried(i + 1, &lengths)
+            })
             .collect();
-        let links = Links {
-            world: if rig.is_some() || implicit {
-                None
-            } else {
-                Some(world)
-            },
-            handles,
-            joint_motor,
-        };
+        let mut chain = PlanarChain::new(
+            mps.iter().map(|mp| mp.mass()).collect(),
+            mps.iter().map(|mp| mp.local_com).collect(),
+            mps.iter()
+                .map(|mp| mp.reconstruct_inertia_matrix().z_axis.z)
+                .collect(),
+            lengths.clone(),
+        );
+        chain.q.copy_from_slice(&theta0);
+        chain.update();
+        let origins: Vec<Vector> = (0..=m).map(|l| chain.origin(l)).collect();
+        let headings: Vec<f64> = (0..=m).map(|l| chain.heading(l)).collect();
+        let mut frames = vec![LinkFrame::default(); m + 1];
+        chain.frames(&mut frames);
 
         // Gears, placed as in the exact plant.
         let preload = p.gear.preload_n();
@@ -296,22 +241,14 @@ impl ReducedPlant {
         let visuals = build_visuals(&p, &ids, &gear_ids);
         let contact_vis = ContactVisual::for_gears(m);
         Ok(Self {
-            link_every,
-            since_link: 0,
-            impulse: vec![(Vector::ZERO, Vector::ZERO); m + 1],
-            react: vec![(Vector::ZERO, Vector::ZERO); m + 1],
-            frames: frames0.clone(),
-            frames0,
-            links,
+            frames,
+            solver: ImplicitSolver::new(if rig.is_some() { 0 } else { m }, m),
+            chain,
             gears,
             shafts,
-            theta: theta0.clone(),
-            theta_start: theta0.clone(),
-            theta_rate: vec![0.0; m],
             theta0,
             phi0: x0.phi,
             t: 0.0,
-            t_link: 0.0,
             sampler: Sampler::new(p.encoders.seed),
             u: (0.0, 0.0),
             shared,
@@ -322,13 +259,10 @@ impl ReducedPlant {
             rig: rig_stats,
             extra: vec![0.0; m * 10 + 2],
             outs: vec![[ContactOut::default(); 5]; m],
-            spin: vec![SpinInputs::default(); m],
             energy: Default::default(),
             shaft_energy: vec![0.0; shafts_len],
             visuals,
             contact_vis,
-            implicit: implicit.then(|| ImplicitSolver::new(if rig.is_some() { 0 } else { m }, m)),
-            chain,
             p,
         })
     }
@@ -348,9 +282,9 @@ impl ReducedPlant {
         let win = &self.gears[sh.input_gear].wheels[sh.input_wheel];
         let (q_out, q_out0, q_out_rate) = match sh.output {
             ShaftOutput::Joint { index } => (
-                self.theta[index],
+                self.chain.q[index],
                 self.theta0[index],
-                self.theta_rate[index],
+                self.chain.qd[index],
             ),
             ShaftOutput::InputWheel { gear } => {
                 let w = &self.gears[gear].wheels[IW];
@@ -385,7 +319,11 @@ impl ReducedPlant {
     /// One step of the implicit integrator: every gear, shaft, motor and link together (see
     /// [`super::implicit`]). Returns the input-wheel motor's torque.
     fn implicit_step(&mut self, dt: f64) -> Result<f64, SimError> {
-        let nq = self.chain.as_ref().map_or(0, |c| c.len());
+        let nq = if self.p.rig.is_some() {
+            0
+        } else {
+            self.chain.len()
+        };
         let (wm, jm) = (self.p.wheel_motor, self.p.joint_motor);
         let iw = Servo::new(
             ImplicitSolver::wheel_col(nq, 0, IW),
@@ -407,14 +345,11 @@ impl ReducedPlant {
             servos: &mut servos[..n_servos],
             loads: if self.p.rig.is_some() { &loads } else { &[] },
         };
-        let Some(solver) = self.implicit.as_mut() else {
-            return Err(SimError::Spec("implicit step without its solver".into()));
-        };
-        solver
+        self.solver
             .step(
                 dt,
                 &mut self.gears,
-                self.chain.as_mut(),
+                (nq > 0).then_some(&mut self.chain),
                 &mut self.frames,
                 &self.konst,
                 &self.shared,
@@ -426,107 +361,14 @@ impl ReducedPlant {
                 reason: reason.into(),
                 t: self.t,
             })?;
-        if let Some(c) = &self.chain {
-            self.theta.copy_from_slice(&c.q);
-            self.theta_rate.copy_from_slice(&c.qd);
-            self.joint_torque = servos[1].torque(c.qd[0]);
+        if nq > 0 {
+            self.joint_torque = servos[1].torque(self.chain.qd[0]);
         }
         for si in 0..self.shafts.len() {
             let (twist, _) = self.twist(&self.shafts[si]);
             self.shaft_energy[si] = self.shaft_strain(twist);
         }
         Ok(servos[0].torque(self.gears[0].wheels[IW].rate))
-    }
-
-    /// The spin torques of shafts and loads on each gear's wheels; joint torques into `react`.
-    fn spin_inputs(&mut self) {
-        let sp = self.p.shaft;
-        let mut spin = std::mem::take(&mut self.spin);
-        spin.fill(SpinInputs::default());
-        for (si, sh) in self.shafts.iter().enumerate() {
-            let link_i = sh.input_gear + 1;
-            let (twist, twist_rate) = self.twist(sh);
-            let half = 0.5 * sp.backlash_rad;
-            let torque = if twist.abs() <= half {
-                0.0
-            } else {
-                sp.stiffness_n_m_per_rad * (twist - half * twist.signum())
-                    + sp.damping_n_m_s_per_rad * twist_rate
-            };
-            self.shaft_energy[si] = self.shaft_strain(twist);
-            spin[sh.input_gear].torque[sh.input_wheel] -= sh.eta * torque;
-            match sh.output {
-                ShaftOutput::Joint { index } => {
-                    self.react[index + 1].1 += Vector::Z * torque;
-                    self.react[link_i].1 -= Vector::Z * torque;
-                }
-                ShaftOutput::InputWheel { gear } => spin[gear].torque[IW] += torque,
-            }
-        }
-        spin[0].torque[OW1] += self.rig_load();
-        let wm = self.p.wheel_motor;
-        spin[0].motor = Some((self.u.1, wm.gain_n_m_s_per_rad, wm.torque_limit_n_m));
-        self.spin = spin;
-    }
-
-    /// At the end of a link interval: the links' rapier step over it with the mean reactions of
-    /// the gears during it. The gears saw the links move at the velocity of the interval's
-    /// start.
-    fn link_step(&mut self) -> Result<(), SimError> {
-        let span = self.t - self.t_link;
-        let Some(world) = self.links.world.as_mut() else {
-            self.t_link = self.t;
-            return Ok(());
-        };
-        let h = &self.links.handles;
-        for (i, b) in h.iter().enumerate() {
-            let body = &mut world.bodies[*b];
-            body.reset_forces(false);
-            body.reset_torques(false);
-            let (j, tq) = self.impulse[i];
-            let o = body.translation();
-            body.add_force_at_point(j / span, o, false);
-            body.add_torque(tq / span, false);
-        }
-        for x in &mut self.impulse {
-            *x = (Vector::ZERO, Vector::ZERO);
-        }
-        if let Some(jh) = self.links.joint_motor {
-            if let Some(j) = world.impulse_joints.get_mut(jh, false) {
-                j.data.set_motor_velocity(
-                    JointAxis::AngX,
-                    self.u.0,
-                    self.p.joint_motor.gain_n_m_s_per_rad,
-                );
-            }
-        }
-        world.integration_parameters.dt = span;
-        world.step();
-        for i in 0..self.theta.len() {
-            let rate = (world.bodies[h[i + 1]].angvel() - world.bodies[h[i]].angvel()).z;
-            self.theta_start[i] += rate * span;
-            self.theta_rate[i] = rate;
-        }
-        for (f, b) in self.frames0.iter_mut().zip(h) {
-            *f = frame_of(&world.bodies[*b]);
-        }
-        self.t_link = self.t;
-        if let Some(jh) = self.links.joint_motor {
-            if let Some(j) = world.impulse_joints.get(jh) {
-                self.joint_torque = j.data.motors[JointAxis::AngX as usize].impulse / span;
-            }
-        }
-        for (i, b) in h.iter().enumerate() {
-            let body = &world.bodies[*b];
-            if !(body.translation().is_finite() && body.angvel().is_finite()) {
-                return Err(SimError::Unstable {
-                    body: self.body_name(RBody::Link(i)),
-                    reason: "is no longer finite".into(),
-                    t: self.t,
-                });
-            }
-        }
-        Ok(())
     }
 
     /// The energy balance (see [`super::energy`]): names the body with the most kinetic energy
@@ -563,25 +405,15 @@ impl ReducedPlant {
                 strain += super::energy::hertz_energy(o.normal, self.shared.k_hertz);
             }
         }
-        if let Some(solver) = &self.implicit {
-            kinetic += solver.link_kinetic;
-            if solver.link_kinetic > top.1 {
-                top = (RBody::Link(1), solver.link_kinetic);
-            }
-        }
-        if let Some(world) = &self.links.world {
-            for (i, h) in self.links.handles.iter().enumerate() {
-                let ke = world.bodies[*h].kinetic_energy();
-                kinetic += ke;
-                if ke > top.1 {
-                    top = (RBody::Link(i), ke);
-                }
-            }
+        let links = self.solver.link_kinetic;
+        kinetic += links;
+        if links > top.1 {
+            top = (RBody::Link(1), links);
         }
         let g0 = &self.gears[0];
         let mut power = (iw_torque * g0.wheels[IW].rate).abs();
-        if let Some(r) = &self.theta_rate.first() {
-            power += (self.joint_torque * **r).abs();
+        if self.p.rig.is_none() {
+            power += (self.joint_torque * self.chain.qd[0]).abs();
         }
         if let Some(r) = self.p.rig {
             power += (r.load_torque_n_m * g0.wheels[OW1].rate).abs();
@@ -702,9 +534,6 @@ impl ReducedPlant {
 
     /// The summary report (call after the run).
     pub fn report(&self) -> DynamicReport {
-        if let (Some(sv), true) = (&self.implicit, std::env::var("NHSIM_DEBUG").is_ok()) {
-            eprintln!("solves {} unconverged {}", sv.solves, sv.unconverged);
-        }
         let stats: Vec<[ContactStats; 5]> = self.gears.iter().map(|g| g.stats.clone()).collect();
         finish_report(
             &self.p,
@@ -716,7 +545,7 @@ impl ReducedPlant {
     }
 }
 
-impl Plant for ReducedPlant {
+impl Plant for ImplicitPlant {
     fn name(&self) -> &'static str {
         "dynamic"
     }
@@ -727,7 +556,7 @@ impl Plant for ReducedPlant {
 
     fn encoders(&self) -> Configuration {
         let phi = self.phi0 + self.gears.last().map_or(0.0, |g| g.wheels[OW1].angle);
-        Configuration::new(&self.theta, phi)
+        Configuration::new(&self.chain.q, phi)
     }
 
     fn step(&mut self, dt: f64, ctrl: &dyn Controller) -> Result<Command, SimError> {
@@ -738,50 +567,9 @@ impl Plant for ReducedPlant {
         {
             self.u = u;
         }
-        if self.implicit.is_some() {
-            let iw_torque = self.implicit_step(dt)?;
-            self.record_outs(dt);
-            self.t += dt;
-            return self.finish_step(iw_torque, dt);
-        }
-        // The links now: at the velocity of the interval's start.
-        let tau = self.t - self.t_link;
-        for (f, f0) in self.frames.iter_mut().zip(&self.frames0) {
-            *f = f0.advanced(tau);
-        }
-        for i in 0..self.theta.len() {
-            self.theta[i] = self.theta_start[i] + self.theta_rate[i] * tau;
-        }
-        for r in &mut self.react {
-            *r = (Vector::ZERO, Vector::ZERO);
-        }
-        self.spin_inputs();
-        let mut iw_torque = 0.0;
-        for (gi, gear) in self.gears.iter_mut().enumerate() {
-            let tm = gear.step(
-                dt,
-                &self.frames,
-                &self.konst,
-                &self.shared,
-                &self.spin[gi],
-                &mut self.outs[gi],
-                &mut self.react,
-            );
-            if gi == 0 {
-                iw_torque = tm;
-            }
-        }
+        let iw_torque = self.implicit_step(dt)?;
         self.record_outs(dt);
-        for (acc, r) in self.impulse.iter_mut().zip(&self.react) {
-            acc.0 += r.0 * dt;
-            acc.1 += r.1 * dt;
-        }
         self.t += dt;
-        self.since_link += 1;
-        if self.since_link >= self.link_every {
-            self.link_step()?;
-            self.since_link = 0;
-        }
         self.finish_step(iw_torque, dt)
     }
 
