@@ -255,3 +255,34 @@ fn energy_growth_without_work_stops_the_run_naming_body_contact_and_time() {
     assert!(trace.lines().count() > 1, "empty trace");
     assert!(!out.join("summary.json").exists());
 }
+
+/// Both integrators report a motor's torque as the torque it applies to what it drives, so
+/// torque × speed is the power it delivers: positive while the input-wheel motor drives the rig
+/// against its load, and the same on both integrators to 5 %.
+#[test]
+fn input_wheel_motor_power_is_positive_and_the_same_on_both_integrators() {
+    let dir = tempfile::tempdir().unwrap();
+    let power = |exact: bool| -> f64 {
+        let out = dir.path().join(format!("p{exact}"));
+        let mut cmd = Command::cargo_bin("nhsim").unwrap();
+        cmd.args(["run", "gear/rig", "--out"]).arg(&out);
+        if exact {
+            cmd.arg("--exact");
+        }
+        cmd.assert().success();
+        let text = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+        let mut lines = text.lines();
+        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+        let (t, u2, tau) = (col("t"), col("u2"), col("motor2_torque_nm"));
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .filter(|r: &Vec<f64>| r[t] > 0.05)
+            .collect();
+        rows.iter().map(|r| r[u2] * r[tau]).sum::<f64>() / rows.len() as f64
+    };
+    let (imp, exa) = (power(false), power(true));
+    eprintln!("mean input-wheel motor power: implicit {imp:.4e} W, exact {exa:.4e} W");
+    assert!(imp > 0.0 && exa > 0.0, "{imp} {exa}");
+    assert!((imp / exa - 1.0).abs() < 0.05, "{imp} vs {exa}");
+}

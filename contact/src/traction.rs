@@ -108,10 +108,13 @@ pub struct Traction {
     pub sliding: bool,
     /// Use of the friction budget, √((|F|/μN)² + (M/M_s)²) ≤ 1.
     pub utilisation: f64,
-    /// Per component (rolling, lateral, spin), the factor the stuck response to the slip was
-    /// divided by to meet the budget (1 when not sliding): the secant stiffness of a sliding
-    /// step is [`TractionLaw::stick_tangent`] / it.
-    pub capping: [f64; 3],
+    /// The step's stiffness against its inputs, ∂F/∂s (rolling, lateral) [N·s/m] and
+    /// ∂M/∂ω_spin [N·m·s/rad], per component. While stuck it is exact: from
+    /// F = −k((1 + τ_d/dt)u′ − (τ_d/dt)u₀), u′ = (u₀ + s dt)/(1 + V dt/λ), it is
+    /// −k(dt + τ_d)/(1 + V dt/λ). While sliding it is the secant at the step's plastic flow γ
+    /// (γ and the budget's scaling held fixed). An implicit integrator linearises the law
+    /// with it.
+    pub secant: [f64; 3],
 }
 
 impl TractionLaw {
@@ -145,29 +148,6 @@ impl TractionLaw {
     /// Torsional stiffness k_θ = (16/3)Ĝc³ [N·m/rad].
     pub fn torsional_stiffness(&self, patch: &Patch) -> f64 {
         16.0 / 3.0 * self.moduli.g_series * patch.c().powi(3)
-    }
-
-    /// Stiffness of one stuck step of [`Self::step`] against its inputs: dF/ds for the rolling
-    /// and lateral slip velocities [N·s/m] and dM/dω_spin [N·m·s/rad], at rolling speed
-    /// `rolling_speed` [m/s]. From F = −k((1 + τ_d/dt)u′ − (τ_d/dt)u₀), u′ = (u₀ + s dt)/(1 +
-    /// V dt/λ): −k(dt + τ_d)/(1 + V dt/λ). An implicit integrator linearises the law with it.
-    pub fn stick_tangent(&self, patch: &Patch, rolling_speed: f64, dt: f64) -> [f64; 3] {
-        let c = patch.c();
-        let g = self.moduli.g_combined;
-        let kt = self.tangential_stiffness(patch);
-        let kth = self.torsional_stiffness(patch);
-        if !(patch.force_n > 0.0 && kt > 0.0 && kth > 0.0 && c.powi(4) > 0.0) {
-            return [0.0; 3];
-        }
-        let v = rolling_speed.max(0.0);
-        let lam = self.relaxation_lengths(patch);
-        let lam_s = g * c.powi(4) * self.creep.c33 / kth;
-        let h = dt + self.damping_time_s;
-        [
-            -kt * h / (1.0 + v * dt / lam[0]),
-            -kt * h / (1.0 + v * dt / lam[1]),
-            -kth * h / (1.0 + v * dt / lam_s),
-        ]
     }
 
     /// Advances `state` by `dt` under `kin` on `patch`, returning the traction.
@@ -236,7 +216,8 @@ impl TractionLaw {
         let (mut u, mut f) = at(0.0);
         let util = util_of(&f);
         let sliding = util > 1.0;
-        let mut capping = [1.0; 3];
+        let h = dt * (1.0 + beta);
+        let mut secant = [0, 1, 2].map(|i| -k[i] * h / d[i]);
         if sliding {
             // Backward Euler of the bristles with radial plastic flow in the budget's scaled
             // space, u̇ = s − (V/λ)u − γu: find x = γ dt ≥ 0 that puts the elastic force on
@@ -266,9 +247,11 @@ impl TractionLaw {
             // The damping term may still exceed the budget: scale onto it.
             let util2 = util_of(&f).max(1.0);
             for i in 0..3 {
+                secant[i] = -k[i] * h / (d[i] + x) / util2;
+            }
+            for i in 0..3 {
                 f[i] /= util2;
                 u[i] = -f[i] / k[i];
-                capping[i] = (d[i] + x) / d[i] * util2;
             }
         }
         let force = [f[0], f[1]];
@@ -287,7 +270,7 @@ impl TractionLaw {
             slip_speed: slip[0].hypot(slip[1]),
             sliding,
             utilisation: util.min(1.0),
-            capping,
+            secant,
         }
     }
 }
@@ -318,7 +301,7 @@ mod tests {
     }
 
     #[test]
-    fn stick_tangent_is_the_derivative_of_a_stuck_step() {
+    fn secant_of_a_stuck_step_is_its_derivative() {
         let (mut law, patch) = setup(50.0);
         law.damping_time_s = 2e-6;
         let dt = 1e-4;
@@ -336,10 +319,10 @@ mod tests {
             };
             law.step(&mut st, &kin, &patch, dt)
         };
-        let k = law.stick_tangent(&patch, v_roll, dt);
         let h = 1e-7;
         let t0 = step([0.0, 0.0], 0.0);
         assert!(!t0.sliding);
+        let k = t0.secant;
         let d_roll = (step([h, 0.0], 0.0).force[0] - t0.force[0]) / h;
         let d_lat = (step([0.0, h], 0.0).force[1] - t0.force[1]) / h;
         let d_spin = (step([0.0, 0.0], h).spin_torque - t0.spin_torque) / h;
@@ -453,6 +436,41 @@ mod tests {
         assert!(plain.sliding && spun.sliding);
         assert!((plain.force[0].abs() - law.mu * 50.0).abs() < 1e-9);
         assert!(spun.force[0].abs() < 0.99 * plain.force[0].abs());
+    }
+
+    /// Rolling with spin that exhausts the budget (OW₁ at large α): the sliding steady state —
+    /// the rolling creep force that sets a gear's ratio — is the same at dt = 1e-6 and 1e-3 s
+    /// (the continuous flow rule's u = s/(V/λ + γ)), within 1e-9 of the budget.
+    #[test]
+    fn sliding_steady_state_does_not_depend_on_dt() {
+        let (mut law, patch) = setup(50.0);
+        law.damping_time_s = 2e-6;
+        let kin = ContactKinematics {
+            slip_velocity: [2e-5, 1e-6],
+            spin_rate: 15.0,
+            rolling_speed: 0.15,
+        };
+        let steady = |dt: f64| {
+            let mut st = BristleState::default();
+            let mut t = Traction::default();
+            for _ in 0..(0.05 / dt) as usize {
+                t = law.step(&mut st, &kin, &patch, dt);
+            }
+            t
+        };
+        let (fine, coarse) = (steady(1e-6), steady(1e-3));
+        assert!(fine.sliding && coarse.sliding);
+        let f_max = law.mu * 50.0;
+        for (a, b) in [
+            (fine.force[0], coarse.force[0]),
+            (fine.force[1], coarse.force[1]),
+        ] {
+            assert!((a - b).abs() < 1e-9 * f_max, "{a} vs {b}");
+        }
+        let m_max = law.spin_coeff * f_max * patch.c();
+        assert!((fine.spin_torque - coarse.spin_torque).abs() < 1e-9 * m_max);
+        // The creep force is well inside the budget: spin takes most of it.
+        assert!(fine.force[0].abs() < 0.5 * f_max && fine.force[0] < 0.0);
     }
 
     proptest! {

@@ -54,6 +54,19 @@ pub(crate) fn validate(
         Some(crate::schema::IntegratorSpec::Implicit) | None => Integrator::Implicit,
     };
     p.control_period_s = pos("control_period_s", d.control_period_s, 1e-3)?;
+    p.newton_tolerance = d.newton_tolerance.unwrap_or(p.newton_tolerance);
+    v.range(&f("newton_tolerance"), p.newton_tolerance, 1e-9, 0.1, true)?;
+    let pgs = d
+        .exact_pgs_iterations
+        .unwrap_or(p.exact_pgs_iterations as f64);
+    v.range(&f("exact_pgs_iterations"), pgs, 1.0, 256.0, true)?;
+    if pgs.fract() != 0.0 {
+        return Err(v.err(
+            &f("exact_pgs_iterations"),
+            "must be a whole number (1 to 256)",
+        ));
+    }
+    p.exact_pgs_iterations = pgs as usize;
     p.implicit_dt_s = d.implicit_dt_s.unwrap_or(p.implicit_dt_s);
     v.range(
         &f("implicit_dt_s"),

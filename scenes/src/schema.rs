@@ -255,6 +255,11 @@ pub struct DynamicSpec {
     pub integrator: Option<IntegratorSpec>,
     /// Time step of the implicit integrator [s] (default 5e-4; at most the control period).
     pub implicit_dt_s: Option<f64>,
+    /// Newton tolerance of the implicit integrator, as a fraction of each contact's friction
+    /// budget (default 1e-3).
+    pub newton_tolerance: Option<f64>,
+    /// Rapier PGS iterations per step of the exact integrator (a whole number, default 1).
+    pub exact_pgs_iterations: Option<f64>,
     /// Controller period [s] (default 1e-3).
     pub control_period_s: Option<f64>,
     /// Interval between trace rows [s] (default 1e-3).

@@ -51,14 +51,9 @@ fn arm(
 fn dynamic(c: &mut Criterion) {
     let mut g = c.benchmark_group("dynamic_plant_10ms_simulated");
     g.sample_size(10);
-    for integrator in [
-        Integrator::Exact,
-        Integrator::Multirate,
-        Integrator::Implicit,
-    ] {
+    for integrator in [Integrator::Exact, Integrator::Implicit] {
         let tag = match integrator {
             Integrator::Exact => "exact",
-            Integrator::Multirate => "multirate",
             Integrator::Implicit => "implicit",
         };
         for (name, alpha_deg, preload) in

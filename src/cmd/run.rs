@@ -223,5 +223,18 @@ pub fn print_human(s: &RunSummary) {
             "flags     normal_force_exceeded = {}, shear_exceeded = {}, torque_saturated = {}",
             d.normal_force_exceeded, d.shear_exceeded, d.torque_saturated
         );
+        if let Some(n) = &d.newton {
+            println!(
+                "implicit  {:.2} Newton solves per step; {} of {} steps unconverged{}",
+                n.solves as f64 / n.steps.max(1) as f64,
+                n.unconverged_steps,
+                n.steps,
+                if n.unconverged_steps > 0 {
+                    " (accepted at the iteration limit: try a smaller implicit_dt_s)"
+                } else {
+                    ""
+                }
+            );
+        }
     }
 }

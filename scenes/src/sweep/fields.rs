@@ -68,6 +68,8 @@ pub const FIELDS: &[Field] = &[
     f("dynamic.dt_s", Number),
     f("dynamic.integrator", Choice(&["implicit", "exact"])),
     f("dynamic.implicit_dt_s", Number),
+    f("dynamic.newton_tolerance", Number),
+    f("dynamic.exact_pgs_iterations", Number),
     f("dynamic.control_period_s", Number),
     f("dynamic.trace_interval_s", Number),
     f("dynamic.gravity_mps2", Number),

@@ -15,8 +15,8 @@
 //! velocities and spin rate, and f = (N, F_roll, F_lat, M_spin) on the ball. N is Hunt–Crossley
 //! at the step's end, δ′ = δ − dt w_n; the traction is [`nhsim_contact::TractionLaw::step`] from
 //! the step's start state. Their stiffnesses are dN/dw_n = −(dt ∂N/∂δ + ∂N/∂δ̇) and
-//! [`nhsim_contact::TractionLaw::stick_tangent`], divided by the law's capping factor while
-//! sliding (the secant of the capped force). The springs, shafts (stiffness and damping) and the
+//! the law's own stiffness ([`nhsim_contact::Traction::secant`]: the stuck bristle's, or while
+//! sliding the secant on the friction budget). The springs, shafts (stiffness and damping) and the
 //! velocity servos (with their torque limits) enter the same system. It is symmetric positive
 //! definite and solved by Cholesky. The contacts are evaluated again at V′; when every force is
 //! within `tolerance` of its linear prediction the step is accepted with the law's states from
@@ -38,6 +38,7 @@
 
 use super::geometry::{ball_on_wheel, ContactPoint};
 use super::reduced::{ContactOut, LinkFrame, RConst, RGear};
+use super::stats::NewtonStats;
 use super::{ContactShared, Shaft, ShaftOutput, GROSS_SLIP_MIN_SPEED_MPS, IW};
 use nalgebra::{DMatrix, DVector};
 use nhsim_contact::traction::hunt_crossley;
@@ -184,10 +185,11 @@ struct ContactLin {
     link: usize,
     /// Columns of J: (unknown, ∂w/∂V for w = (approach, roll, lateral, spin)).
     cols: Vec<(usize, [f64; 4])>,
-    /// At the latest evaluation: w, f, ∂f/∂w (diagonal), the prediction of the last solve.
+    /// At the latest evaluation: w, f, ∂f/∂w (normal, then the tangential 3×3 block), the
+    /// prediction of the last solve.
     w: [f64; 4],
     f: [f64; 4],
-    k: [f64; 4],
+    k: [[f64; 4]; 4],
     pred: [f64; 4],
     /// The law's state at the step's start, and after the latest evaluation.
     state: BristleState,
@@ -249,18 +251,19 @@ pub(crate) struct ImplicitSolver {
     v: DVector<f64>,
     h: Vec<f64>,
     lins: Vec<ContactLin>,
-    /// Relative force mismatch that accepts a step.
+    /// Mismatch between a contact's forces and their linear prediction that accepts a step,
+    /// relative to its friction budget μN (normal force: to N).
     pub tolerance: f64,
     pub max_iterations: usize,
-    /// Steps that reached `max_iterations` without meeting the tolerance, and all Newton solves.
-    pub unconverged: u64,
-    pub solves: u64,
+    /// Steps, linear solves and steps that reached `max_iterations` without meeting the
+    /// tolerance.
+    pub newton: NewtonStats,
     /// Kinetic energy of the links at the last step's start [J].
     pub link_kinetic: f64,
 }
 
 impl ImplicitSolver {
-    pub fn new(nq: usize, gears: usize) -> Self {
+    pub fn new(nq: usize, gears: usize, tolerance: f64) -> Self {
         let n = nq + GEAR_DOFS * gears;
         Self {
             nq,
@@ -272,10 +275,9 @@ impl ImplicitSolver {
             v: DVector::zeros(n),
             h: vec![0.0; nq],
             lins: vec![ContactLin::default(); 5 * gears],
-            tolerance: 1e-4,
+            tolerance,
             max_iterations: 8,
-            unconverged: 0,
-            solves: 0,
+            newton: NewtonStats::default(),
             link_kinetic: 0.0,
         }
     }
@@ -359,14 +361,14 @@ impl ImplicitSolver {
         }
         // Shafts: τ = k(twist − backlash) + c(η ω_in − ω_out) on the output, −η τ on the input.
         let half = 0.5 * inp.backlash;
-        let q = chain.as_deref().map(|c| c.q.clone());
+        let q: &[f64] = chain.as_deref().map_or(&[], |c| &c.q);
         for s in inp.shafts {
             let cin = nq + GEAR_DOFS * s.input_gear + WHEEL + s.input_wheel;
             let a_in = gears[s.input_gear].wheels[s.input_wheel].angle;
             let (cout, a_out) = match s.output {
                 ShaftOutput::Joint { index } => (
                     index,
-                    q.as_ref().map_or(0.0, |q| q[index]) - inp.theta0[index],
+                    q.get(index).copied().unwrap_or(0.0) - inp.theta0[index],
                 ),
                 ShaftOutput::InputWheel { gear } => (
                     nq + GEAR_DOFS * gear + WHEEL + IW,
@@ -447,14 +449,13 @@ impl ImplicitSolver {
         }
         // Newton iterations.
         self.v.copy_from(&self.v0);
-        let qd_of = |v: &DVector<f64>| -> Vec<f64> { (0..nq).map(|j| v[j]).collect() };
         let mut converged = false;
         let mut it = 0;
         loop {
-            let qd = qd_of(&self.v);
+            let qd = &self.v.as_slice()[..nq];
             let mut worst: f64 = 0.0;
             for lin in &mut self.lins {
-                evaluate(lin, &self.v, &qd, chain.as_deref(), dt, sh);
+                evaluate(lin, &self.v, qd, chain.as_deref(), dt, sh);
                 if it > 0 {
                     let scale = (sh.law.mu * lin.f[0]).max(1e-3);
                     for r in 0..4 {
@@ -493,17 +494,25 @@ impl ImplicitSolver {
                 if lin.cp.is_none() {
                     continue;
                 }
+                // f − K w, and K Jᵇ per column, once per contact.
+                let mut rest = lin.f;
+                for r in 0..4 {
+                    for c in 0..4 {
+                        rest[r] -= lin.k[r][c] * lin.w[c];
+                    }
+                }
                 for &(ca, ja) in &lin.cols {
                     let mut rhs = 0.0;
+                    let mut kja = [0.0; 4];
                     for r in 0..4 {
-                        rhs += ja[r] * (lin.f[r] - lin.k[r] * lin.w[r]);
+                        rhs += ja[r] * rest[r];
+                        for c in 0..4 {
+                            kja[c] += ja[r] * lin.k[r][c];
+                        }
                     }
                     self.b[ca] += dt * rhs;
                     for &(cb, jb) in &lin.cols {
-                        let mut s = 0.0;
-                        for r in 0..4 {
-                            s += ja[r] * lin.k[r] * jb[r];
-                        }
+                        let s: f64 = (0..4).map(|c| kja[c] * jb[c]).sum();
                         self.a[(ca, cb)] -= dt * s;
                     }
                 }
@@ -523,18 +532,22 @@ impl ImplicitSolver {
             };
             chol.solve_mut(&mut self.b);
             self.a = chol.unpack_dirty();
-            self.solves += 1;
+            self.newton.solves += 1;
             std::mem::swap(&mut self.v, &mut self.b);
             for lin in &mut self.lins {
                 let w1 = wvec(lin, &self.v);
                 for r in 0..4 {
-                    lin.pred[r] = lin.f[r] + lin.k[r] * (w1[r] - lin.w[r]);
+                    lin.pred[r] = lin.f[r];
+                    for c in 0..4 {
+                        lin.pred[r] += lin.k[r][c] * (w1[c] - lin.w[c]);
+                    }
                 }
             }
             it += 1;
         }
+        self.newton.steps += 1;
         if !converged {
-            self.unconverged += 1;
+            self.newton.unconverged_steps += 1;
         }
         // Accept: the law's states and outcomes from the last evaluation, positions from V′.
         for (g, gear) in gears.iter_mut().enumerate() {
@@ -651,10 +664,12 @@ fn evaluate(
     };
     let mut state = lin.state;
     let tr = sh.law.step(&mut state, &kin, &patch, dt);
-    let st = sh.law.stick_tangent(&patch, rolling, dt);
-    let cap = tr.capping.map(|c| c.max(1.0));
     lin.f = [normal, tr.force[0], tr.force[1], tr.spin_torque];
-    lin.k = [kn, st[0] / cap[0], st[1] / cap[1], st[2] / cap[2]];
+    lin.k = [[0.0; 4]; 4];
+    lin.k[0][0] = kn;
+    for r in 0..3 {
+        lin.k[r + 1][r + 1] = tr.secant[r];
+    }
     lin.trial = state;
     lin.tr = tr;
     lin.rolling = rolling;
@@ -677,4 +692,50 @@ fn gear_wheel(gear: &RGear, w: usize, frames: &[LinkFrame]) -> (Vector, Vector, 
         None => (wh.centre_local, None),
     };
     (f.o + r * c_local, r * wh.axis_local, dir)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The two-link planar arm of Spong, Hutchinson & Vidyasagar (Robot Modeling and Control,
+    /// §7.4): M₁₁ = m₁c₁² + m₂(l₁² + c₂² + 2l₁c₂cos q₂) + I₁ + I₂, M₁₂ = m₂(c₂² + l₁c₂cos q₂) + I₂,
+    /// M₂₂ = m₂c₂² + I₂; h = (−m₂l₁c₂ sin q₂ (2q̇₁q̇₂ + q̇₂²), m₂l₁c₂ sin q₂ q̇₁²).
+    #[test]
+    fn two_link_mass_matrix_and_velocity_terms_match_the_textbook() {
+        let (m1, m2, l1, c1, c2, i1, i2) = (0.7, 0.4, 0.3, 0.12, 0.09, 2e-3, 1e-3);
+        let mut ch = PlanarChain::new(
+            vec![m1, m2],
+            vec![Vector::new(c1, 0.0, 0.0), Vector::new(c2, 0.0, 0.0)],
+            vec![i1, i2],
+            vec![l1, 0.25],
+        );
+        ch.q = vec![0.4, -1.1];
+        ch.qd = vec![0.8, -1.7];
+        ch.update();
+        let mut a = DMatrix::zeros(2, 2);
+        let mut h = [0.0; 2];
+        let kinetic = ch.mass_and_bias(&mut a, &mut h);
+        let (q2, qd1, qd2) = (ch.q[1], ch.qd[0], ch.qd[1]);
+        let m11 = m1 * c1 * c1 + m2 * (l1 * l1 + c2 * c2 + 2.0 * l1 * c2 * q2.cos()) + i1 + i2;
+        let m12 = m2 * (c2 * c2 + l1 * c2 * q2.cos()) + i2;
+        let m22 = m2 * c2 * c2 + i2;
+        let s = m2 * l1 * c2 * q2.sin();
+        let want_h = [-s * (2.0 * qd1 * qd2 + qd2 * qd2), s * qd1 * qd1];
+        for (got, want) in [
+            (a[(0, 0)], m11),
+            (a[(0, 1)], m12),
+            (a[(1, 0)], m12),
+            (a[(1, 1)], m22),
+            (h[0], want_h[0]),
+            (h[1], want_h[1]),
+        ] {
+            assert!(
+                (got - want).abs() < 1e-12 * want.abs().max(1.0),
+                "{got} vs {want}"
+            );
+        }
+        let want_t = 0.5 * (m11 * qd1 * qd1 + 2.0 * m12 * qd1 * qd2 + m22 * qd2 * qd2);
+        assert!((kinetic - want_t).abs() < 1e-12, "{kinetic} vs {want_t}");
+    }
 }

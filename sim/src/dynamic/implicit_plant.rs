@@ -242,7 +242,7 @@ impl ImplicitPlant {
         let contact_vis = ContactVisual::for_gears(m);
         Ok(Self {
             frames,
-            solver: ImplicitSolver::new(if rig.is_some() { 0 } else { m }, m),
+            solver: ImplicitSolver::new(if rig.is_some() { 0 } else { m }, m, p.newton_tolerance),
             chain,
             gears,
             shafts,
@@ -535,13 +535,15 @@ impl ImplicitPlant {
     /// The summary report (call after the run).
     pub fn report(&self) -> DynamicReport {
         let stats: Vec<[ContactStats; 5]> = self.gears.iter().map(|g| g.stats.clone()).collect();
-        finish_report(
+        let mut r = finish_report(
             &self.p,
             self.allowable_n,
             &stats,
             &self.motors,
             self.rig.clone(),
-        )
+        );
+        r.newton = Some(self.solver.newton.clone());
+        r
     }
 }
 

@@ -372,6 +372,9 @@ pub(crate) fn build_links(
     };
     world.integration_parameters.dt = p.dt_s;
     world.integration_parameters.num_solver_iterations = 1;
+    if let Ok(v) = std::env::var("NHSIM_PGS") {
+        world.integration_parameters.num_internal_pgs_iterations = v.parse().unwrap();
+    }
     let bodies = &mut world.bodies;
     let mut links = vec![bodies.insert(RigidBodyBuilder::fixed())];
     let mut origins = vec![Vector::ZERO];
@@ -1193,7 +1196,10 @@ impl Plant for DynamicPlant {
         {
             if let Some(h) = h {
                 if let Some(j) = self.world.impulse_joints.get(h) {
-                    torques[k] = j.data.motors[JointAxis::AngX as usize].impulse / dt;
+                    // Rapier's motor impulse is the constraint's (on body 1, the stator); the
+                    // torque the motor applies to what it drives is its negative, so that
+                    // torque × speed is the power the motor delivers.
+                    torques[k] = -j.data.motors[JointAxis::AngX as usize].impulse / dt;
                 }
             }
             let st = &mut self.motors[k];

@@ -185,6 +185,11 @@ pub struct DynamicParams {
     pub dt_s: f64,
     /// Time step [s] of [`Integrator::Implicit`].
     pub implicit_dt_s: f64,
+    /// [`Integrator::Implicit`]: a step is accepted when every contact force is within this
+    /// fraction of its friction budget of its linear prediction.
+    pub newton_tolerance: f64,
+    /// [`Integrator::Exact`]: rapier's PGS iterations per step (`num_internal_pgs_iterations`).
+    pub exact_pgs_iterations: usize,
     /// The integrator.
     pub integrator: Integrator,
     /// Controller period [s] (commands held in between).
@@ -232,6 +237,8 @@ impl DynamicParams {
         Self {
             dt_s: 1e-5,
             implicit_dt_s: 5e-4,
+            newton_tolerance: 1e-3,
+            exact_pgs_iterations: 1,
             integrator: Integrator::Implicit,
             control_period_s: 1e-3,
             gravity_mps2: 9.81,

@@ -150,6 +150,17 @@ impl RigStats {
     }
 }
 
+/// How the implicit integrator's Newton iterations went (see [`super::implicit`]).
+#[derive(Debug, Clone, Default, Serialize, PartialEq)]
+pub struct NewtonStats {
+    /// Steps taken.
+    pub steps: u64,
+    /// Linear solves, over all steps (≥ steps).
+    pub solves: u64,
+    /// Steps accepted after the iteration limit without meeting the force tolerance.
+    pub unconverged_steps: u64,
+}
+
 /// The dynamic plant's report for the summary.
 #[derive(Debug, Clone, Default, Serialize, PartialEq)]
 pub struct DynamicReport {
@@ -185,4 +196,6 @@ pub struct DynamicReport {
     pub max_transmitted_torque_n_m: f64,
     /// The test rig's ratio, when the plant is the rig.
     pub rig: Option<RigStats>,
+    /// The implicit integrator's iterations (absent for `exact`).
+    pub newton: Option<NewtonStats>,
 }
