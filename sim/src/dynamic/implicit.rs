@@ -178,18 +178,16 @@ impl PlanarChain {
 struct ContactLin {
     cp: Option<ContactPoint>,
     delta0: f64,
-    /// Ball centre to the contact point, wheel centre to it, wheel axle.
+    /// Ball centre to the contact point.
     r_b: Vector,
-    a: Vector,
-    r_w: Vector,
+    /// The link carrying the wheel.
     link: usize,
     /// Columns of J: (unknown, ∂w/∂V for w = (approach, roll, lateral, spin)).
     cols: Vec<(usize, [f64; 4])>,
-    /// At the latest evaluation: w, f, ∂f/∂w (normal, then the tangential 3×3 block), the
-    /// prediction of the last solve.
+    /// At the latest evaluation: w, f, ∂f/∂w (diagonal), the prediction of the last solve.
     w: [f64; 4],
     f: [f64; 4],
-    k: [[f64; 4]; 4],
+    k: [f64; 4],
     pred: [f64; 4],
     /// The law's state at the step's start, and after the latest evaluation.
     state: BristleState,
@@ -198,6 +196,24 @@ struct ContactLin {
     rolling: f64,
     /// Patch radius c at the latest evaluation [m] (scales the spin torque).
     c_patch: f64,
+}
+
+impl ContactLin {
+    /// The largest difference between the latest forces and the last solve's prediction of
+    /// them, relative to the friction budget μN (the normal force: to N; the spin torque: to
+    /// μNc).
+    fn mismatch(&self, mu: f64) -> f64 {
+        let budget = (mu * self.f[0]).max(1e-3);
+        let scale = [
+            self.f[0].max(1e-3),
+            budget,
+            budget,
+            budget * self.c_patch.max(1e-9),
+        ];
+        (0..4)
+            .map(|r| (self.f[r] - self.pred[r]).abs() / scale[r])
+            .fold(0.0, f64::max)
+    }
 }
 
 /// A velocity servo's torque at rate ω′: gain (target − ω′) within ±limit.
@@ -288,26 +304,40 @@ impl ImplicitSolver {
     }
 
     /// Advances the gears and the chain by `dt`. `frames` are the links' frames at the step's
-    /// start (updated to its end). Writes each contact's outcome into `outs`; returns the
-    /// servos' torques at the accepted step.
+    /// start (updated to its end). Writes each contact's outcome into `outs`; the servos keep
+    /// their targets (their torques follow from the new rates).
     #[allow(clippy::too_many_arguments)]
     pub fn step(
         &mut self,
         dt: f64,
         gears: &mut [RGear],
-        chain: Option<&mut PlanarChain>,
+        mut chain: Option<&mut PlanarChain>,
         frames: &mut [LinkFrame],
         k: &RConst,
         sh: &ContactShared,
         inp: StepInputs,
         outs: &mut [[ContactOut; 5]],
     ) -> Result<(), &'static str> {
+        self.gather(gears, chain.as_deref());
+        self.fixed_part(dt, gears, chain.as_deref(), frames, k, &inp);
+        self.linearise(gears, chain.as_deref(), frames, k, sh);
+        let converged = self.newton(dt, chain.as_deref(), sh, inp.servos)?;
+        self.newton.steps += 1;
+        if !converged {
+            self.newton.unconverged_steps += 1;
+        }
+        self.accept(dt, gears, chain.as_deref_mut(), frames, sh, outs);
+        for sv in inp.servos.iter_mut() {
+            sv.clamped = None;
+        }
+        Ok(())
+    }
+
+    /// V at the step's start.
+    fn gather(&mut self, gears: &[RGear], chain: Option<&PlanarChain>) {
         let nq = self.nq;
-        // Start velocities.
-        if let Some(c) = chain.as_deref() {
-            for j in 0..nq {
-                self.v0[j] = c.qd[j];
-            }
+        if let Some(c) = chain {
+            self.v0.as_mut_slice()[..nq].copy_from_slice(&c.qd[..nq]);
         }
         for (g, gear) in gears.iter().enumerate() {
             let o = nq + GEAR_DOFS * g;
@@ -322,58 +352,72 @@ impl ImplicitSolver {
                 self.v0[o + TIP + s] = sp.s_dot;
             }
         }
-        // The fixed part of the system: inertia, springs, gravity, shafts, chain.
+    }
+
+    /// The part of the system that does not depend on the contacts: inertia, the chain's
+    /// velocity terms, gravity, springs, shafts and loads (a0 V′ = b0 without contacts).
+    fn fixed_part(
+        &mut self,
+        dt: f64,
+        gears: &[RGear],
+        chain: Option<&PlanarChain>,
+        frames: &[LinkFrame],
+        k: &RConst,
+        inp: &StepInputs,
+    ) {
+        let nq = self.nq;
         self.a0.fill(0.0);
         self.b0.fill(0.0);
-        if let Some(c) = chain.as_deref() {
+        if let Some(c) = chain {
             self.link_kinetic = c.mass_and_bias(&mut self.a0, &mut self.h);
         }
         let m_tip = k.m_tip + k.m_wheel;
-        for (g, gear) in gears.iter().enumerate() {
+        for g in 0..gears.len() {
             let o = nq + GEAR_DOFS * g;
             for i in 0..3 {
                 self.a0[(o + BALL_V + i, o + BALL_V + i)] = k.m_ball;
                 self.a0[(o + BALL_W + i, o + BALL_W + i)] = k.i_ball;
-                self.b0[o + BALL_V + i] = dt * k.m_ball * k.gravity[i];
             }
             for w in 0..5 {
                 self.a0[(o + WHEEL + w, o + WHEEL + w)] = k.i_wheel;
+            }
+            for s in 0..2 {
+                self.a0[(o + TIP + s, o + TIP + s)] = m_tip;
+            }
+        }
+        // M V, then the chain's velocity terms: M(θ) θ̇ − dt h.
+        self.b0.gemv(1.0, &self.a0, &self.v0, 0.0);
+        for j in 0..nq {
+            self.b0[j] -= dt * self.h[j];
+        }
+        for (g, gear) in gears.iter().enumerate() {
+            let o = nq + GEAR_DOFS * g;
+            for i in 0..3 {
+                self.b0[o + BALL_V + i] += dt * k.m_ball * k.gravity[i];
             }
             for (s, sp) in gear.springs.iter().enumerate() {
                 let c = o + TIP + s;
                 let dir = frames[sp.link].rot() * sp.dir_local;
                 // F = k(δ_spacer − s′) − c ṡ′ with s′ = s + dt ṡ′, and the wheel's weight.
-                self.a0[(c, c)] = m_tip + dt * dt * k.k_spring + dt * k.c_spring;
-                self.b0[c] = dt * (k.k_spring * (k.spacer - sp.s) + k.m_wheel * k.gravity.dot(dir));
+                self.a0[(c, c)] += dt * dt * k.k_spring + dt * k.c_spring;
+                self.b0[c] +=
+                    dt * (k.k_spring * (k.spacer - sp.s) + k.m_wheel * k.gravity.dot(dir));
             }
-        }
-        // M V (chain: M(θ) θ̇ − dt h).
-        self.b0.gemv(1.0, &self.a0, &self.v0, 1.0);
-        // The springs' dt² k and dt c act on V′, not on V: take them back out of M V.
-        for (g, _) in gears.iter().enumerate() {
-            for s in 0..2 {
-                let c = nq + GEAR_DOFS * g + TIP + s;
-                self.b0[c] -= (dt * dt * k.k_spring + dt * k.c_spring) * self.v0[c];
-            }
-        }
-        for j in 0..nq {
-            self.b0[j] -= dt * self.h[j];
         }
         // Shafts: τ = k(twist − backlash) + c(η ω_in − ω_out) on the output, −η τ on the input.
         let half = 0.5 * inp.backlash;
-        let q: &[f64] = chain.as_deref().map_or(&[], |c| &c.q);
+        let q: &[f64] = chain.map_or(&[], |c| &c.q);
         for s in inp.shafts {
-            let cin = nq + GEAR_DOFS * s.input_gear + WHEEL + s.input_wheel;
+            let cin = Self::wheel_col(nq, s.input_gear, s.input_wheel);
             let a_in = gears[s.input_gear].wheels[s.input_wheel].angle;
             let (cout, a_out) = match s.output {
                 ShaftOutput::Joint { index } => (
                     index,
                     q.get(index).copied().unwrap_or(0.0) - inp.theta0[index],
                 ),
-                ShaftOutput::InputWheel { gear } => (
-                    nq + GEAR_DOFS * gear + WHEEL + IW,
-                    gears[gear].wheels[IW].angle,
-                ),
+                ShaftOutput::InputWheel { gear } => {
+                    (Self::wheel_col(nq, gear, IW), gears[gear].wheels[IW].angle)
+                }
             };
             let twist = s.eta * a_in - a_out;
             if twist.abs() <= half {
@@ -390,9 +434,21 @@ impl ImplicitSolver {
             }
         }
         for &(g, w, tau) in inp.loads {
-            self.b0[nq + GEAR_DOFS * g + WHEEL + w] += dt * tau;
+            self.b0[Self::wheel_col(nq, g, w)] += dt * tau;
         }
-        // Contact geometry at the step's start, and each contact's Jacobian.
+    }
+
+    /// Each contact's geometry at the step's start and its Jacobian: the rows of
+    /// w = (n, t_roll, t_lat)·(v_ball(p) − v_wheel(p)) and the spin (ω_ball − ω_wheel)·n.
+    fn linearise(
+        &mut self,
+        gears: &[RGear],
+        chain: Option<&PlanarChain>,
+        frames: &[LinkFrame],
+        k: &RConst,
+        sh: &ContactShared,
+    ) {
+        let nq = self.nq;
         for (g, gear) in gears.iter().enumerate() {
             let o = nq + GEAR_DOFS * g;
             for w in 0..5 {
@@ -402,78 +458,62 @@ impl ImplicitSolver {
                 lin.cp = Some(cp);
                 lin.delta0 = cp.delta;
                 lin.r_b = cp.point - gear.ball.pos;
-                lin.r_w = cp.point - c_w;
-                lin.a = a;
                 lin.link = gear.wheels[w].link;
                 lin.state = gear.wheels[w].state;
                 lin.cols.clear();
                 let dirs = [cp.normal, cp.t_roll, cp.t_lat];
-                // w_n is the separation rate (−δ̇): v_rel = v_ball(p) − v_wheel(p).
+                let row =
+                    |v: Vector, spin: f64| [v.dot(dirs[0]), v.dot(dirs[1]), v.dot(dirs[2]), spin];
+                // The ball: e·(v + ω × r) = e·v + ω·(r × e).
                 for i in 0..3 {
-                    let mut jv = [0.0; 4];
                     let mut jw = [0.0; 4];
                     for (r, e) in dirs.iter().enumerate() {
-                        jv[r] = e[i];
                         jw[r] = lin.r_b.cross(*e)[i];
                     }
                     jw[3] = cp.normal[i];
-                    lin.cols.push((o + BALL_V + i, jv));
+                    lin.cols.push((o + BALL_V + i, row(Vector::AXES[i], 0.0)));
                     lin.cols.push((o + BALL_W + i, jw));
                 }
-                let axr = a.cross(lin.r_w);
-                let mut jr = [0.0; 4];
-                for (r, e) in dirs.iter().enumerate() {
-                    jr[r] = -axr.dot(*e);
-                }
-                jr[3] = -a.dot(cp.normal);
-                lin.cols.push((o + WHEEL + w, jr));
+                // The wheel's spin, its tip's travel, the joints that carry it.
+                let r_w = cp.point - c_w;
+                lin.cols
+                    .push((o + WHEEL + w, row(-a.cross(r_w), -a.dot(cp.normal))));
                 if let (Some(s), Some(d)) = (gear.wheels[w].spring, dir) {
-                    let mut jt = [0.0; 4];
-                    for (r, e) in dirs.iter().enumerate() {
-                        jt[r] = -d.dot(*e);
-                    }
-                    lin.cols.push((o + TIP + s, jt));
+                    lin.cols.push((o + TIP + s, row(-d, 0.0)));
                 }
-                if let Some(c) = chain.as_deref() {
+                if let Some(c) = chain {
                     for j in 0..lin.link.min(nq) {
                         let col = c.column(lin.link, j, cp.point);
-                        let mut jq = [0.0; 4];
-                        for (r, e) in dirs.iter().enumerate() {
-                            jq[r] = -col.dot(*e);
-                        }
-                        jq[3] = -Vector::Z.dot(cp.normal);
-                        lin.cols.push((j, jq));
+                        lin.cols.push((j, row(-col, -cp.normal.z)));
                     }
                 }
             }
         }
-        // Newton iterations.
+    }
+
+    /// Newton iterations on V′ from V; returns whether the force tolerance was met.
+    fn newton(
+        &mut self,
+        dt: f64,
+        chain: Option<&PlanarChain>,
+        sh: &ContactShared,
+        servos: &mut [Servo],
+    ) -> Result<bool, &'static str> {
+        let nq = self.nq;
         self.v.copy_from(&self.v0);
-        let mut converged = false;
-        let mut it = 0;
-        loop {
+        for it in 0.. {
             let qd = &self.v.as_slice()[..nq];
             let mut worst: f64 = 0.0;
             for lin in &mut self.lins {
-                evaluate(lin, &self.v, qd, chain.as_deref(), dt, sh);
+                evaluate(lin, &self.v, qd, chain, dt, sh);
                 if it > 0 {
-                    let scale = (sh.law.mu * lin.f[0]).max(1e-3);
-                    for r in 0..4 {
-                        let s = if r == 0 {
-                            lin.f[0].max(1e-3)
-                        } else if r == 3 {
-                            scale * lin.c_patch.max(1e-9)
-                        } else {
-                            scale
-                        };
-                        worst = worst.max((lin.f[r] - lin.pred[r]).abs() / s);
-                    }
+                    worst = worst.max(lin.mismatch(sh.law.mu));
                 }
             }
             // Servos: clamp where the latest iterate asks for more than the limit. A servo
             // clamped once stays clamped for the step (an active set that cannot cycle).
             let mut servo_changed = false;
-            for sv in inp.servos.iter_mut() {
+            for sv in servos.iter_mut() {
                 let want = sv.gain * (sv.target - self.v[sv.col]);
                 if it > 0 && sv.clamped.is_none() && want.abs() > sv.limit * (1.0 + 1e-9) {
                     sv.clamped = Some(sv.limit * want.signum());
@@ -481,104 +521,94 @@ impl ImplicitSolver {
                 }
             }
             if it > 0 && worst <= self.tolerance && !servo_changed {
-                converged = true;
-                break;
+                return Ok(true);
             }
             if it >= self.max_iterations {
-                break;
+                return Ok(false);
             }
-            // Assemble and solve.
-            self.a.copy_from(&self.a0);
-            self.b.copy_from(&self.b0);
-            for lin in &self.lins {
-                if lin.cp.is_none() {
-                    continue;
-                }
-                // f − K w, and K Jᵇ per column, once per contact.
-                let mut rest = lin.f;
-                for r in 0..4 {
-                    for c in 0..4 {
-                        rest[r] -= lin.k[r][c] * lin.w[c];
-                    }
-                }
-                for &(ca, ja) in &lin.cols {
-                    let mut rhs = 0.0;
-                    let mut kja = [0.0; 4];
-                    for r in 0..4 {
-                        rhs += ja[r] * rest[r];
-                        for c in 0..4 {
-                            kja[c] += ja[r] * lin.k[r][c];
-                        }
-                    }
-                    self.b[ca] += dt * rhs;
-                    for &(cb, jb) in &lin.cols {
-                        let s: f64 = (0..4).map(|c| kja[c] * jb[c]).sum();
-                        self.a[(ca, cb)] -= dt * s;
-                    }
-                }
-            }
-            for sv in inp.servos.iter() {
-                match sv.clamped {
-                    Some(t) => self.b[sv.col] += dt * t,
-                    None => {
-                        self.a[(sv.col, sv.col)] += dt * sv.gain;
-                        self.b[sv.col] += dt * sv.gain * sv.target;
-                    }
-                }
-            }
-            let a = std::mem::replace(&mut self.a, DMatrix::zeros(0, 0));
-            let Some(chol) = a.cholesky() else {
-                return Err("the implicit system lost positive definiteness");
-            };
-            chol.solve_mut(&mut self.b);
-            self.a = chol.unpack_dirty();
-            self.newton.solves += 1;
-            std::mem::swap(&mut self.v, &mut self.b);
-            for lin in &mut self.lins {
-                let w1 = wvec(lin, &self.v);
-                for r in 0..4 {
-                    lin.pred[r] = lin.f[r];
-                    for c in 0..4 {
-                        lin.pred[r] += lin.k[r][c] * (w1[c] - lin.w[c]);
-                    }
-                }
-            }
-            it += 1;
+            self.solve(dt, servos)?;
         }
-        self.newton.steps += 1;
-        if !converged {
-            self.newton.unconverged_steps += 1;
+        unreachable!("the loop returns")
+    }
+
+    /// One linear solve about the latest evaluation: V′ into `v`, and each contact's
+    /// prediction of its forces there.
+    fn solve(&mut self, dt: f64, servos: &[Servo]) -> Result<(), &'static str> {
+        self.a.copy_from(&self.a0);
+        self.b.copy_from(&self.b0);
+        for lin in &self.lins {
+            // A −= dt Jᵀ K J, b += dt Jᵀ (f − K w).
+            let rest: [f64; 4] = std::array::from_fn(|r| lin.f[r] - lin.k[r] * lin.w[r]);
+            for &(ca, ja) in &lin.cols {
+                self.b[ca] += dt * (0..4).map(|r| ja[r] * rest[r]).sum::<f64>();
+                for &(cb, jb) in &lin.cols {
+                    let s: f64 = (0..4).map(|r| ja[r] * lin.k[r] * jb[r]).sum();
+                    self.a[(ca, cb)] -= dt * s;
+                }
+            }
         }
-        // Accept: the law's states and outcomes from the last evaluation, positions from V′.
+        for sv in servos {
+            match sv.clamped {
+                Some(t) => self.b[sv.col] += dt * t,
+                None => {
+                    self.a[(sv.col, sv.col)] += dt * sv.gain;
+                    self.b[sv.col] += dt * sv.gain * sv.target;
+                }
+            }
+        }
+        let a = std::mem::replace(&mut self.a, DMatrix::zeros(0, 0));
+        let Some(chol) = a.cholesky() else {
+            return Err("the implicit system lost positive definiteness");
+        };
+        chol.solve_mut(&mut self.b);
+        self.a = chol.unpack_dirty();
+        self.newton.solves += 1;
+        std::mem::swap(&mut self.v, &mut self.b);
+        for lin in &mut self.lins {
+            let w1 = wvec(lin, &self.v);
+            lin.pred = std::array::from_fn(|r| lin.f[r] + lin.k[r] * (w1[r] - lin.w[r]));
+        }
+        Ok(())
+    }
+
+    /// Accepts V′: the law's states and outcomes from its last evaluation, positions x + dt V′.
+    fn accept(
+        &self,
+        dt: f64,
+        gears: &mut [RGear],
+        chain: Option<&mut PlanarChain>,
+        frames: &mut [LinkFrame],
+        sh: &ContactShared,
+        outs: &mut [[ContactOut; 5]],
+    ) {
+        let nq = self.nq;
         for (g, gear) in gears.iter_mut().enumerate() {
             let o = nq + GEAR_DOFS * g;
             for w in 0..5 {
                 let lin = &self.lins[5 * g + w];
-                let cp = lin.cp.expect("geometry set above");
-                gear.wheels[w].state = lin.trial;
                 let active = lin.f[0] > 0.0;
-                if !active {
-                    gear.wheels[w].state = BristleState::default();
-                }
-                let ft = cp.t_roll * lin.f[1] + cp.t_lat * lin.f[2];
-                let gross = lin.tr.sliding
-                    && lin.tr.slip_speed > (sh.gross * lin.rolling).max(GROSS_SLIP_MIN_SPEED_MPS);
-                outs[g][w] = if active {
-                    ContactOut {
+                gear.wheels[w].state = if active {
+                    lin.trial
+                } else {
+                    BristleState::default()
+                };
+                outs[g][w] = match lin.cp {
+                    Some(cp) if active => ContactOut {
                         active,
                         normal: lin.f[0],
                         point: cp.point,
                         n: cp.normal,
-                        tangential: ft,
+                        tangential: cp.t_roll * lin.f[1] + cp.t_lat * lin.f[2],
                         slip_speed: lin.tr.slip_speed,
                         sliding: lin.tr.sliding,
-                        gross,
+                        gross: lin.tr.sliding
+                            && lin.tr.slip_speed
+                                > (sh.gross * lin.rolling).max(GROSS_SLIP_MIN_SPEED_MPS),
                         tau: sh.tau_over_p0 * sh.hertz.patch(lin.f[0]).p0,
                         roll_force: lin.f[1],
                         utilisation: lin.tr.utilisation,
-                    }
-                } else {
-                    ContactOut::default()
+                    },
+                    _ => ContactOut::default(),
                 };
             }
             let b = &mut gear.ball;
@@ -606,10 +636,6 @@ impl ImplicitSolver {
             c.update();
             c.frames(frames);
         }
-        for sv in inp.servos.iter_mut() {
-            sv.clamped = None;
-        }
-        Ok(())
     }
 }
 
@@ -665,11 +691,7 @@ fn evaluate(
     let mut state = lin.state;
     let tr = sh.law.step(&mut state, &kin, &patch, dt);
     lin.f = [normal, tr.force[0], tr.force[1], tr.spin_torque];
-    lin.k = [[0.0; 4]; 4];
-    lin.k[0][0] = kn;
-    for r in 0..3 {
-        lin.k[r + 1][r + 1] = tr.secant[r];
-    }
+    lin.k = [kn, tr.secant[0], tr.secant[1], tr.secant[2]];
     lin.trial = state;
     lin.tr = tr;
     lin.rolling = rolling;
