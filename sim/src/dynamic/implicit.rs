@@ -311,7 +311,7 @@ impl ImplicitSolver {
         &mut self,
         dt: f64,
         gears: &mut [RGear],
-        mut chain: Option<&mut PlanarChain>,
+        chain: Option<&mut PlanarChain>,
         frames: &mut [LinkFrame],
         k: &RConst,
         sh: &ContactShared,
@@ -326,7 +326,7 @@ impl ImplicitSolver {
         if !converged {
             self.newton.unconverged_steps += 1;
         }
-        self.accept(dt, gears, chain.as_deref_mut(), frames, sh, outs);
+        self.accept(dt, gears, chain, frames, sh, outs);
         for sv in inp.servos.iter_mut() {
             sv.clamped = None;
         }
