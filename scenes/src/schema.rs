@@ -258,7 +258,8 @@ pub struct DynamicSpec {
     /// Newton tolerance of the implicit integrator, as a fraction of each contact's friction
     /// budget (default 1e-3).
     pub newton_tolerance: Option<f64>,
-    /// Rapier PGS iterations per step of the exact integrator (a whole number, default 1).
+    /// Rapier PGS iterations per step of the exact integrator (a whole number, default 16:
+    /// an arm's joints need about that many to converge; one moves expA's final angles by 0.1°).
     pub exact_pgs_iterations: Option<f64>,
     /// Controller period [s] (default 1e-3).
     pub control_period_s: Option<f64>,

@@ -372,9 +372,7 @@ pub(crate) fn build_links(
     };
     world.integration_parameters.dt = p.dt_s;
     world.integration_parameters.num_solver_iterations = 1;
-    if let Ok(v) = std::env::var("NHSIM_PGS") {
-        world.integration_parameters.num_internal_pgs_iterations = v.parse().unwrap();
-    }
+    world.integration_parameters.num_internal_pgs_iterations = p.exact_pgs_iterations;
     let bodies = &mut world.bodies;
     let mut links = vec![bodies.insert(RigidBodyBuilder::fixed())];
     let mut origins = vec![Vector::ZERO];

@@ -238,7 +238,7 @@ impl DynamicParams {
             dt_s: 1e-5,
             implicit_dt_s: 5e-4,
             newton_tolerance: 1e-3,
-            exact_pgs_iterations: 1,
+            exact_pgs_iterations: 16,
             integrator: Integrator::Implicit,
             control_period_s: 1e-3,
             gravity_mps2: 9.81,
