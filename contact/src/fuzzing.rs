@@ -106,6 +106,14 @@ pub fn exercise(data: &[u8]) -> Result<(), String> {
         finite("traction force y", t.force[1])?;
         finite("spin torque", t.spin_torque)?;
         finite("slip speed", t.slip_speed)?;
+        for (i, k) in t.secant.iter().enumerate() {
+            finite("secant stiffness", *k)?;
+            if *k > 0.0 {
+                return Err(format!(
+                    "secant stiffness {i} = {k} > 0 (the law would push)"
+                ));
+            }
+        }
         if force > 0.0 && t.utilisation > 1.0 + 1e-9 {
             return Err(format!("friction budget use {} > 1", t.utilisation));
         }
