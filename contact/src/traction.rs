@@ -168,8 +168,11 @@ impl TractionLaw {
         let kt = self.tangential_stiffness(patch);
         let kth = self.torsional_stiffness(patch);
         // A frictionless contact, or one so light that its patch underflows (c³ = 0; found by
-        // fuzzing at N ≈ 1e-300 N), carries no traction.
-        if !(self.mu > 0.0 && kt > 0.0 && kth > 0.0 && c.powi(4) > 0.0) {
+        // fuzzing at N ≈ 1e-300 N), or whose friction budget does (μ ≈ 1e-321, also found by
+        // fuzzing), carries no traction.
+        let budget_ok =
+            (self.mu * n).is_normal() && (self.spin_coeff * self.mu * n * c).is_normal();
+        if !(self.mu > 0.0 && kt > 0.0 && kth > 0.0 && c.powi(4) > 0.0 && budget_ok) {
             *state = BristleState::default();
             return Traction {
                 slip_speed: kin.slip_velocity[0].hypot(kin.slip_velocity[1]),
@@ -224,24 +227,35 @@ impl TractionLaw {
             // the budget, Σ (k a/(cap (D + x)))² = 1. Its steady state, u = s/(V/λ + γ), does
             // not depend on dt (a plain radial return of the trial does). h(x) is convex and
             // decreasing, so Newton from the lower bound √Σc² − max D converges from below.
-            let cs = [0, 1, 2].map(|i| k[i] * inc[i] / cap[i]);
-            let norm = (cs[0] * cs[0] + cs[1] * cs[1] + cs[2] * cs[2]).sqrt();
+            let cs = [0, 1, 2].map(|i| k[i] / cap[i] * inc[i]);
+            // |c| without overflow (a budget near underflow makes c huge; found by fuzzing).
+            let c_max = cs.iter().fold(0.0_f64, |m, c| m.max(c.abs()));
+            let norm = if c_max > 0.0 && c_max.is_finite() {
+                c_max * cs.iter().map(|c| (c / c_max).powi(2)).sum::<f64>().sqrt()
+            } else {
+                c_max
+            };
             let d_max = d[0].max(d[1]).max(d[2]);
             let mut x: f64 = (norm - d_max).max(0.0);
-            if norm > d[0].min(d[1]).min(d[2]) {
+            if norm.is_finite() && norm > d[0].min(d[1]).min(d[2]) {
                 for _ in 0..20 {
                     let mut h = -1.0;
                     let mut dh = 0.0;
                     for i in 0..3 {
                         let e = d[i] + x;
-                        h += cs[i] * cs[i] / (e * e);
-                        dh -= 2.0 * cs[i] * cs[i] / (e * e * e);
+                        let r = cs[i] / e;
+                        h += r * r;
+                        dh -= 2.0 * r * r / e;
                     }
                     if h <= 1e-14 || dh >= 0.0 {
                         break;
                     }
                     x -= h / dh;
                 }
+            }
+            if !x.is_finite() {
+                // Past f64's range the flow is infinite: the bristles hold nothing elastic.
+                x = f64::MAX;
             }
             (u, f) = at(x);
             // The damping term may still exceed the budget: scale onto it.

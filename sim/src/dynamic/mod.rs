@@ -1,7 +1,12 @@
-//! The dynamic plant: the nonholonomic manipulator as rigid bodies (rapier3d-f64) whose every
-//! ball–wheel contact force comes from [`nhsim_contact`]: Hertz normal force with Hunt–Crossley
-//! damping, the bristle traction law with Kalker creep, spin and Coulomb's limit. Slip and the
+//! The dynamic plant: the nonholonomic manipulator as rigid bodies whose every ball–wheel
+//! contact force comes from [`nhsim_contact`]: Hertz normal force with Hunt–Crossley damping,
+//! the bristle traction law with Kalker creep, spin and Coulomb's limit. Slip and the
 //! normal-force and torque limits emerge from the dynamics; nothing is assumed.
+//!
+//! Two integrators of the same bodies ([`params::Integrator`], built by [`new_plant`]):
+//! [`ImplicitPlant`] (the default: reduced coordinates, backward Euler at ≈ 5e-4 s, see
+//! [`implicit`]) and [`DynamicPlant`] (the reference: every body in rapier3d-f64, explicit at
+//! 1e-5 s), which the rest of this page describes.
 //!
 //! ## Bodies (per gear i, Fig. 2)
 //! - the ball: a free body held only by its five contacts (no colliders: rapier's own contact
