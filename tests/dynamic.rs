@@ -227,7 +227,8 @@ fn implicit_rig_ratio_matches_the_exact_integrator() {
 /// dt = 5e-5 s is past the reference integrator's explicit limit: energy grows without work
 /// before any ball leaves its wheels, and the energy balance stops the run naming the body,
 /// the contact and the time; the trace up to then is kept and no summary is written. (Backward
-/// Euler only dissipates; the implicit plant runs the same guard against defects.)
+/// Euler only dissipates; the implicit plant's guard is tested by injecting energy, in
+/// `sim/src/dynamic/implicit_plant.rs`.)
 #[test]
 fn energy_growth_without_work_stops_the_run_naming_body_contact_and_time() {
     let dir = tempfile::tempdir().unwrap();

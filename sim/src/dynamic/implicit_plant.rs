@@ -667,3 +667,40 @@ impl Plant for ImplicitPlant {
         Some(self.p.contact.material.shear_strength_pa)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamic::params::RigParams;
+    use crate::dynamic::rig::RigDrive;
+
+    /// Backward Euler only dissipates, so a run cannot make the energy guard fire; this injects
+    /// unpaid energy into the state between steps (a free support wheel spun to 1000 rad/s,
+    /// ≈ 0.4 J against the rig's ≈ 0.03 J of spring energy) and checks that the guard catches
+    /// it and names the wheel.
+    #[test]
+    fn energy_guard_catches_unpaid_energy_and_names_the_body() {
+        let rig = RigParams {
+            alpha_rad: 30f64.to_radians(),
+            input_speed_radps: 10.0,
+            load_torque_n_m: 0.0005,
+            ramp_s: 0.02,
+        };
+        let p = DynamicParams::prototype_rig(rig, 50.0);
+        let dt = p.implicit_dt_s;
+        let mut plant = ImplicitPlant::new(p, &Configuration::new(&[rig.alpha_rad], 0.0)).unwrap();
+        let drive = RigDrive {
+            input_speed_radps: 10.0,
+            ramp_s: 0.02,
+            duration_s: 1.0,
+        };
+        for _ in 0..10 {
+            plant.step(dt, &drive).unwrap();
+        }
+        plant.energy_check(0.0, dt).unwrap();
+        plant.gears[0].wheels[1].rate = 1e3;
+        let err = plant.energy_check(0.0, dt).unwrap_err().to_string();
+        assert!(err.contains("SW1 of gear 1"), "{err}");
+        assert!(err.contains("energy balance"), "{err}");
+    }
+}
