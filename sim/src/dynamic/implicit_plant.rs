@@ -637,16 +637,7 @@ impl Plant for ImplicitPlant {
     }
 
     fn visual_shafts(&self, out: &mut Vec<ShaftVisual>) {
-        if out.len() != self.shafts.len() {
-            *out = self
-                .shafts
-                .iter()
-                .map(|sh| ShaftVisual {
-                    name: sh.name.clone(),
-                    ..Default::default()
-                })
-                .collect();
-        }
+        Shaft::name_visuals(&self.shafts, out);
         let wheel_pos = |g: usize, k: usize| {
             let w = &self.gears[g].wheels[k];
             let f = &self.frames[w.link];

@@ -130,6 +130,19 @@ pub(crate) struct Shaft {
 }
 
 impl Shaft {
+    /// Makes `out` one named visual per shaft, once; afterwards only the end points change.
+    pub(crate) fn name_visuals(shafts: &[Shaft], out: &mut Vec<ShaftVisual>) {
+        if out.len() != shafts.len() {
+            *out = shafts
+                .iter()
+                .map(|sh| ShaftVisual {
+                    name: sh.name.clone(),
+                    ..Default::default()
+                })
+                .collect();
+        }
+    }
+
     /// OW₂ᵢ → joint i+1 and OW₁ᵢ → IW_{i+1} for every gear but the last (none on the rig).
     pub(crate) fn all(p: &DynamicParams) -> Vec<Shaft> {
         let mut shafts = Vec::new();
@@ -1063,17 +1076,7 @@ impl Plant for DynamicPlant {
     }
 
     fn visual_shafts(&self, out: &mut Vec<ShaftVisual>) {
-        // Names once; afterwards only the end points change.
-        if out.len() != self.shafts.len() {
-            *out = self
-                .shafts
-                .iter()
-                .map(|sh| ShaftVisual {
-                    name: sh.name.clone(),
-                    ..Default::default()
-                })
-                .collect();
-        }
+        Shaft::name_visuals(&self.shafts, out);
         let b = &self.world.bodies;
         for (sh, v) in self.shafts.iter().zip(out.iter_mut()) {
             let from = b[self.gears[sh.input_gear].wheels[sh.input_wheel].body].translation();
