@@ -128,6 +128,11 @@ fn catalogue() -> Vec<Case> {
         ("shaft_stiffness_n_m_per_rad", "-20.0"),
         ("mu", "-0.1"),
         ("dt_s", "0.0"),
+        // The implicit step may not exceed the control period (1e-3 s).
+        ("implicit_dt_s", "0.01"),
+        ("newton_tolerance", "0.0"),
+        ("exact_pgs_iterations", "0"),
+        ("exact_pgs_iterations", "2.5"),
     ] {
         let src = rig_with(&format!("{key} = {bad}"));
         let line = line_of(&src, &format!("{key} = {bad}"));

@@ -63,7 +63,7 @@ pub(crate) fn validate(
     if pgs.fract() != 0.0 {
         return Err(v.err(
             &f("exact_pgs_iterations"),
-            "must be a whole number (1 to 256)",
+            "must be a whole number (allowed: 1, 2, …, 256)",
         ));
     }
     p.exact_pgs_iterations = pgs as usize;
