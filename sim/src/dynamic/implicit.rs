@@ -188,6 +188,8 @@ struct ContactLin {
     w: [f64; 4],
     f: [f64; 4],
     k: [f64; 4],
+    /// w at the evaluation before (for the sliding secant).
+    w_prev: [f64; 4],
     pred: [f64; 4],
     /// The law's state at the step's start, and after the latest evaluation.
     state: BristleState,
@@ -505,7 +507,7 @@ impl ImplicitSolver {
             let qd = &self.v.as_slice()[..nq];
             let mut worst: f64 = 0.0;
             for lin in &mut self.lins {
-                evaluate(lin, &self.v, qd, chain, dt, sh);
+                evaluate(lin, it, &self.v, qd, chain, dt, sh);
                 if it > 0 {
                     worst = worst.max(lin.mismatch(sh.law.mu));
                 }
@@ -651,8 +653,10 @@ fn wvec(lin: &ContactLin, v: &DVector<f64>) -> [f64; 4] {
 }
 
 /// The contact law at iterate `v`: w, f, the stiffnesses and the trial bristle state.
+#[allow(clippy::too_many_arguments)]
 fn evaluate(
     lin: &mut ContactLin,
+    iterate: usize,
     v: &DVector<f64>,
     qd: &[f64],
     chain: Option<&PlanarChain>,
@@ -690,8 +694,23 @@ fn evaluate(
     };
     let mut state = lin.state;
     let tr = sh.law.step(&mut state, &kin, &patch, dt);
-    lin.f = [normal, tr.force[0], tr.force[1], tr.spin_torque];
-    lin.k = [kn, tr.secant[0], tr.secant[1], tr.secant[2]];
+    let f = [normal, tr.force[0], tr.force[1], tr.spin_torque];
+    let mut k = [kn, tr.secant[0], tr.secant[1], tr.secant[2]];
+    if tr.sliding && lin.tr.sliding && iterate > 0 {
+        // Sliding at two iterates: the slope the law showed between them (a 1-D secant per
+        // component), bounded by the stuck stiffness and zero. The law's own secant
+        // over-predicts how much a force on its budget can still change.
+        for r in 1..4 {
+            let dw = w[r] - lin.w_prev[r];
+            if dw.abs() > 1e-12 * (w[r].abs() + 1e-9) {
+                let slope = (f[r] - lin.f[r]) / dw;
+                k[r] = slope.clamp(tr.secant[r - 1].min(0.0), 0.0);
+            }
+        }
+    }
+    lin.w_prev = w;
+    lin.f = f;
+    lin.k = k;
     lin.trial = state;
     lin.tr = tr;
     lin.rolling = rolling;
