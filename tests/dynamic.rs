@@ -287,3 +287,24 @@ fn input_wheel_motor_power_is_positive_and_the_same_on_both_integrators() {
     assert!(imp > 0.0 && exa > 0.0, "{imp} {exa}");
     assert!((imp / exa - 1.0).abs() < 0.05, "{imp} vs {exa}");
 }
+
+/// Gross slip on the implicit integrator: proto4's gear-1 OW₂ slips grossly for 0.5 % of the
+/// run, and the outcome depends on those slip events. Steps with gross slip are retaken in
+/// `slip_substeps` (5) substeps, which puts the final angles at the default dt = 5e-4 s within
+/// 0.1° of dt = 1e-4 s; without the substeps θ₂ is more than 0.3° off.
+#[test]
+fn implicit_substeps_resolve_gross_slip() {
+    let base = src("paper/proto4");
+    let run_with = |extra: &str| {
+        let text = base.replace("[dynamic]", &format!("[dynamic]\n{extra}"));
+        run_src("paper/proto4", &text, PlantKind::Dynamic).final_theta_deg
+    };
+    let fine = run_with("implicit_dt_s = 1e-4");
+    let default = run_with("");
+    let plain = run_with("slip_substeps = 1");
+    eprintln!("proto4 final θ: dt 1e-4 {fine:?}, default {default:?}, no substeps {plain:?}");
+    for (a, b) in default.iter().zip(&fine) {
+        assert!((a - b).abs() < 0.1, "{default:?} vs {fine:?}");
+    }
+    assert!((plain[1] - fine[1]).abs() > 0.3, "{plain:?} vs {fine:?}");
+}

@@ -56,6 +56,15 @@ pub(crate) fn validate(
     p.control_period_s = pos("control_period_s", d.control_period_s, 1e-3)?;
     p.newton_tolerance = d.newton_tolerance.unwrap_or(p.newton_tolerance);
     v.range(&f("newton_tolerance"), p.newton_tolerance, 1e-9, 0.1, true)?;
+    let sub = d.slip_substeps.unwrap_or(p.slip_substeps as f64);
+    v.range(&f("slip_substeps"), sub, 1.0, 64.0, true)?;
+    if sub.fract() != 0.0 {
+        return Err(v.err(
+            &f("slip_substeps"),
+            "must be a whole number (allowed: 1, 2, …, 64)",
+        ));
+    }
+    p.slip_substeps = sub as usize;
     let pgs = d
         .exact_pgs_iterations
         .unwrap_or(p.exact_pgs_iterations as f64);

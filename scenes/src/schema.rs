@@ -258,6 +258,9 @@ pub struct DynamicSpec {
     /// Newton tolerance of the implicit integrator, as a fraction of each contact's friction
     /// budget (default 1e-3).
     pub newton_tolerance: Option<f64>,
+    /// Substeps of an implicit step in which a contact slips grossly or Newton stops short
+    /// (a whole number, default 5; 1: never).
+    pub slip_substeps: Option<f64>,
     /// Rapier PGS iterations per step of the exact integrator (a whole number, default 16:
     /// an arm's joints need about that many to converge; one moves expA's final angles by 0.1°).
     pub exact_pgs_iterations: Option<f64>,

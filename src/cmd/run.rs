@@ -225,8 +225,9 @@ pub fn print_human(s: &RunSummary) {
         );
         if let Some(n) = &d.newton {
             println!(
-                "implicit  {:.2} Newton solves per step; {} of {} steps unconverged{}",
+                "implicit  {:.2} Newton solves per step; {} steps retaken in substeps (gross slip); {} of {} steps unconverged{}",
                 n.solves as f64 / n.steps.max(1) as f64,
+                n.substepped_steps,
                 n.unconverged_steps,
                 n.steps,
                 if n.unconverged_steps > 0 {

@@ -69,6 +69,7 @@ pub const FIELDS: &[Field] = &[
     f("dynamic.integrator", Choice(&["implicit", "exact"])),
     f("dynamic.implicit_dt_s", Number),
     f("dynamic.newton_tolerance", Number),
+    f("dynamic.slip_substeps", Number),
     f("dynamic.exact_pgs_iterations", Number),
     f("dynamic.control_period_s", Number),
     f("dynamic.trace_interval_s", Number),

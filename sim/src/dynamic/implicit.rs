@@ -106,6 +106,21 @@ impl PlanarChain {
         self.psi[l]
     }
 
+    /// Copies q and θ̇ into `out` (to take back a step; no allocation once sized).
+    pub fn save(&self, out: &mut Vec<f64>) {
+        out.clear();
+        out.extend_from_slice(&self.q);
+        out.extend_from_slice(&self.qd);
+    }
+
+    /// Puts back what [`Self::save`] saved.
+    pub fn restore(&mut self, saved: &[f64]) {
+        let m = self.len();
+        self.q.copy_from_slice(&saved[..m]);
+        self.qd.copy_from_slice(&saved[m..2 * m]);
+        self.update();
+    }
+
     /// Joint positions and link headings from q.
     pub fn update(&mut self) {
         for l in 1..=self.len() {

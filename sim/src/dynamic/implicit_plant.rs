@@ -5,7 +5,7 @@
 
 use super::implicit::{ImplicitSolver, PlanarChain, Servo, StepInputs};
 use super::params::DynamicParams;
-use super::reduced::{ContactOut, LinkFrame, RBall, RConst, RGear, RSpring, RWheel};
+use super::reduced::{ContactOut, GearState, LinkFrame, RBall, RConst, RGear, RSpring, RWheel};
 use super::stats::{ContactStats, DynamicReport, MotorStats, RigStats, CONTACT_NAMES};
 use super::{
     build_visuals, finish_report, wheel_mass, ContactShared, GearBodies, Sampler, Shaft,
@@ -55,6 +55,15 @@ pub struct ImplicitPlant {
     shaft_energy: Vec<f64>,
     visuals: Vec<(RBody, BodyVisual)>,
     contact_vis: Vec<ContactVisual>,
+    /// The state before the current step, to take it again in substeps.
+    backup: Backup,
+}
+
+/// Buffers for [`ImplicitPlant::implicit_step`]'s retake (sized once).
+#[derive(Debug, Default)]
+struct Backup {
+    gears: Vec<GearState>,
+    chain: Vec<f64>,
 }
 
 impl ImplicitPlant {
@@ -263,6 +272,7 @@ impl ImplicitPlant {
             shaft_energy: vec![0.0; shafts_len],
             visuals,
             contact_vis,
+            backup: Backup::default(),
             p,
         })
     }
@@ -316,9 +326,45 @@ impl ImplicitPlant {
         -r.load_torque_n_m * dir * ramp
     }
 
+    /// One step of the implicit integrator, recorded: taken again in `slip_substeps` substeps
+    /// when a contact slips grossly or Newton stops short in it. Gross slip is where backward
+    /// Euler's smoothing at a large step changes a run's outcome (README, the integrators).
+    /// Returns the input-wheel motor's torque.
+    fn implicit_step(&mut self, dt: f64) -> Result<f64, SimError> {
+        let n = self.p.slip_substeps;
+        if n > 1 {
+            self.backup.gears.clear();
+            self.backup
+                .gears
+                .extend(self.gears.iter().map(RGear::state));
+            self.chain.save(&mut self.backup.chain);
+        }
+        let unconverged = self.solver.newton.unconverged_steps;
+        let iw = self.solve_step(dt)?;
+        let redo = self.outs.iter().flatten().any(|o| o.gross)
+            || self.solver.newton.unconverged_steps > unconverged;
+        if n <= 1 || !redo {
+            self.record_outs(dt);
+            return Ok(iw);
+        }
+        for (g, st) in self.gears.iter_mut().zip(&self.backup.gears) {
+            g.restore(st);
+        }
+        self.chain.restore(&self.backup.chain);
+        self.chain.frames(&mut self.frames);
+        self.solver.newton.substepped_steps += 1;
+        let h = dt / n as f64;
+        let mut iw = iw;
+        for _ in 0..n {
+            iw = self.solve_step(h)?;
+            self.record_outs(h);
+        }
+        Ok(iw)
+    }
+
     /// One step of the implicit integrator: every gear, shaft, motor and link together (see
     /// [`super::implicit`]). Returns the input-wheel motor's torque.
-    fn implicit_step(&mut self, dt: f64) -> Result<f64, SimError> {
+    fn solve_step(&mut self, dt: f64) -> Result<f64, SimError> {
         let nq = if self.p.rig.is_some() {
             0
         } else {
@@ -570,7 +616,6 @@ impl Plant for ImplicitPlant {
             self.u = u;
         }
         let iw_torque = self.implicit_step(dt)?;
-        self.record_outs(dt);
         self.t += dt;
         self.finish_step(iw_torque, dt)
     }

@@ -188,6 +188,9 @@ pub struct DynamicParams {
     /// [`Integrator::Implicit`]: a step is accepted when every contact force is within this
     /// fraction of its friction budget of its linear prediction.
     pub newton_tolerance: f64,
+    /// [`Integrator::Implicit`]: a step in which a contact slips grossly, or Newton stops
+    /// short, is taken again in this many substeps (1: never).
+    pub slip_substeps: usize,
     /// [`Integrator::Exact`]: rapier's PGS iterations per step (`num_internal_pgs_iterations`).
     pub exact_pgs_iterations: usize,
     /// The integrator.
@@ -238,6 +241,7 @@ impl DynamicParams {
             dt_s: 1e-5,
             implicit_dt_s: 5e-4,
             newton_tolerance: 1e-3,
+            slip_substeps: 5,
             exact_pgs_iterations: 16,
             integrator: Integrator::Implicit,
             control_period_s: 1e-3,

@@ -81,6 +81,38 @@ pub(crate) struct RGear {
     pub stats: [ContactStats; 5],
 }
 
+/// The moving state of one gear (what a step changes), to take back a step.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct GearState {
+    ball: (Vector, Vector, Rotation, Vector),
+    wheels: [(f64, f64, BristleState); 5],
+    springs: [(f64, f64); 2],
+}
+
+impl RGear {
+    /// The gear's moving state.
+    pub fn state(&self) -> GearState {
+        let b = &self.ball;
+        GearState {
+            ball: (b.pos, b.vel, b.rot, b.angvel),
+            wheels: self.wheels.each_ref().map(|w| (w.angle, w.rate, w.state)),
+            springs: self.springs.each_ref().map(|s| (s.s, s.s_dot)),
+        }
+    }
+
+    /// Puts the gear back in `st`.
+    pub fn restore(&mut self, st: &GearState) {
+        let b = &mut self.ball;
+        (b.pos, b.vel, b.rot, b.angvel) = st.ball;
+        for (w, &(angle, rate, state)) in self.wheels.iter_mut().zip(&st.wheels) {
+            (w.angle, w.rate, w.state) = (angle, rate, state);
+        }
+        for (s, &(x, v)) in self.springs.iter_mut().zip(&st.springs) {
+            (s.s, s.s_dot) = (x, v);
+        }
+    }
+}
+
 /// Constants of the reduced step.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct RConst {

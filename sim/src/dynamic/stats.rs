@@ -159,6 +159,8 @@ pub struct NewtonStats {
     pub solves: u64,
     /// Steps accepted after the iteration limit without meeting the force tolerance.
     pub unconverged_steps: u64,
+    /// Steps taken again in `slip_substeps` substeps (gross slip or no convergence).
+    pub substepped_steps: u64,
 }
 
 /// The dynamic plant's report for the summary.
