@@ -16,7 +16,8 @@
 //! at the step's end, δ′ = δ − dt w_n; the traction is [`nhsim_contact::TractionLaw::step`] from
 //! the step's start state. Their stiffnesses are dN/dw_n = −(dt ∂N/∂δ + ∂N/∂δ̇) and
 //! the law's own stiffness ([`nhsim_contact::Traction::secant`]: the stuck bristle's, or while
-//! sliding the secant on the friction budget). The springs, shafts (stiffness and damping) and the
+//! sliding the secant on the friction budget; a contact that slid at the previous iterate too
+//! uses the slope the law showed between the two). The springs, shafts (stiffness and damping) and the
 //! velocity servos (with their torque limits) enter the same system. It is symmetric positive
 //! definite and solved by Cholesky. The contacts are evaluated again at V′; when every force is
 //! within `tolerance` of its linear prediction the step is accepted with the law's states from
