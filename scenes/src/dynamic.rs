@@ -26,6 +26,18 @@ pub(crate) fn validate(
         v.range(&f(k), x, 0.0, f64::MAX, true)?;
         Ok(x)
     };
+    // A count written as a number: a whole number in 1..=hi.
+    let whole = |k: &str, x: Option<f64>, default: usize, hi: usize| -> Result<usize, SceneError> {
+        let x = x.unwrap_or(default as f64);
+        v.range(&f(k), x, 1.0, hi as f64, true)?;
+        if x.fract() != 0.0 {
+            return Err(v.err(
+                &f(k),
+                &format!("must be a whole number (allowed: 1, 2, …, {hi})"),
+            ));
+        }
+        Ok(x as usize)
+    };
     let k_gears: Vec<f64> = match arm {
         Some(a) => a.gears.as_slice().to_vec(),
         None => vec![1.0, 1.0],
@@ -56,26 +68,13 @@ pub(crate) fn validate(
     p.control_period_s = pos("control_period_s", d.control_period_s, 1e-3)?;
     p.newton_tolerance = d.newton_tolerance.unwrap_or(p.newton_tolerance);
     v.range(&f("newton_tolerance"), p.newton_tolerance, 1e-9, 0.1, true)?;
-    let sub = d.slip_substeps.unwrap_or(p.slip_substeps as f64);
-    v.range(&f("slip_substeps"), sub, 1.0, 64.0, true)?;
-    if sub.fract() != 0.0 {
-        return Err(v.err(
-            &f("slip_substeps"),
-            "must be a whole number (allowed: 1, 2, …, 64)",
-        ));
-    }
-    p.slip_substeps = sub as usize;
-    let pgs = d
-        .exact_pgs_iterations
-        .unwrap_or(p.exact_pgs_iterations as f64);
-    v.range(&f("exact_pgs_iterations"), pgs, 1.0, 256.0, true)?;
-    if pgs.fract() != 0.0 {
-        return Err(v.err(
-            &f("exact_pgs_iterations"),
-            "must be a whole number (allowed: 1, 2, …, 256)",
-        ));
-    }
-    p.exact_pgs_iterations = pgs as usize;
+    p.slip_substeps = whole("slip_substeps", d.slip_substeps, p.slip_substeps, 64)?;
+    p.exact_pgs_iterations = whole(
+        "exact_pgs_iterations",
+        d.exact_pgs_iterations,
+        p.exact_pgs_iterations,
+        256,
+    )?;
     p.implicit_dt_s = d.implicit_dt_s.unwrap_or(p.implicit_dt_s);
     v.range(
         &f("implicit_dt_s"),

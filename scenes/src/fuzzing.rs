@@ -22,11 +22,15 @@ pub fn exercise(data: &[u8]) -> Result<(), String> {
                 return Err(format!("accepted dt_s = {}", scene.dt_s));
             }
             let d = &scene.dynamic;
-            let ok = |x: f64| x.is_finite() && x > 0.0 && x <= d.control_period_s;
-            if !(ok(d.dt_s) && ok(d.implicit_dt_s)) {
+            // dt_s is validated to (0, 1e-3); the implicit step to at most the control period.
+            let exact_ok = d.dt_s.is_finite() && d.dt_s > 0.0 && d.dt_s < 1e-3;
+            let implicit_ok = d.implicit_dt_s.is_finite()
+                && d.implicit_dt_s > 0.0
+                && d.implicit_dt_s <= d.control_period_s;
+            if !(exact_ok && implicit_ok && d.slip_substeps >= 1 && d.exact_pgs_iterations >= 1) {
                 return Err(format!(
-                    "accepted dynamic dt {} / implicit dt {} (control period {})",
-                    d.dt_s, d.implicit_dt_s, d.control_period_s
+                    "accepted dynamic dt {} / implicit dt {} (control period {}), {} substeps, {} PGS iterations",
+                    d.dt_s, d.implicit_dt_s, d.control_period_s, d.slip_substeps, d.exact_pgs_iterations
                 ));
             }
             if !(d.gear.preload_n().is_finite() && d.gear.preload_n() > 0.0) {
