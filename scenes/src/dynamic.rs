@@ -33,7 +33,7 @@ pub(crate) fn validate(
         if x.fract() != 0.0 {
             return Err(v.err(
                 &f(k),
-                &format!("must be a whole number (allowed: 1, 2, …, {hi})"),
+                format!("must be a whole number (allowed: 1, 2, …, {hi})"),
             ));
         }
         Ok(x as usize)
