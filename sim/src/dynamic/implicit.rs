@@ -212,8 +212,10 @@ struct ContactLin {
     trial: BristleState,
     tr: Traction,
     rolling: f64,
-    /// Patch radius c at the latest evaluation [m] (scales the spin torque).
+    /// Patch radius c [m] (scales the spin torque) and peak pressure p₀ [Pa] at the latest
+    /// evaluation.
     c_patch: f64,
+    p0: f64,
 }
 
 impl ContactLin {
@@ -622,7 +624,7 @@ impl ImplicitSolver {
                         gross: lin.tr.sliding
                             && lin.tr.slip_speed
                                 > (sh.gross * lin.rolling).max(GROSS_SLIP_MIN_SPEED_MPS),
-                        tau: sh.tau_over_p0 * sh.hertz.patch(lin.f[0]).p0,
+                        tau: sh.tau_over_p0 * lin.p0,
                         roll_force: lin.f[1],
                         utilisation: lin.tr.utilisation,
                     },
@@ -731,6 +733,7 @@ fn evaluate(
     lin.tr = tr;
     lin.rolling = rolling;
     lin.c_patch = patch.c();
+    lin.p0 = patch.p0;
 }
 
 /// World centre and axle of wheel `w` of `gear`, and its tip's guide direction (SWs).
