@@ -21,6 +21,12 @@ fn run(name: &str, plant: PlantKind) -> RunSummary {
     run_src(name, src(name), plant)
 }
 
+/// Shipped scene `name` on the dynamic plant with `keys` added to its `[dynamic]` table.
+fn run_with(name: &str, keys: &str) -> RunSummary {
+    let text = src(name).replace("[dynamic]", &format!("[dynamic]\n{keys}"));
+    run_src(name, &text, PlantKind::Dynamic)
+}
+
 fn rig_ratio_error(s: &RunSummary) -> f64 {
     s.dynamic
         .as_ref()
@@ -108,12 +114,10 @@ fn halving_dt_changes_the_exact_rig_ratio_by_less_than_1e_4() {
 /// integrator at dt = 1e-5 (tested below).
 #[test]
 fn implicit_rig_ratio_does_not_depend_on_dt() {
-    let base = src("gear/rig-alpha60");
     let ratios: Vec<f64> = ["1e-3", "5e-4", "1e-4"]
         .iter()
         .map(|dt| {
-            let text = base.replace("[dynamic]", &format!("[dynamic]\nimplicit_dt_s = {dt}"));
-            let r = run_src("gear/rig-alpha60", &text, PlantKind::Dynamic);
+            let r = run_with("gear/rig-alpha60", &format!("implicit_dt_s = {dt}"));
             r.dynamic.unwrap().rig.unwrap().ratio
         })
         .collect();
@@ -127,11 +131,8 @@ fn implicit_rig_ratio_does_not_depend_on_dt() {
 /// within 0.05° of the run at dt = 1e-4 s (issue 7).
 #[test]
 fn implicit_experiment_a_final_angles_converge_in_dt() {
-    let base = src("paper/expA-dynamic");
-    let run_at = |dt: &str| {
-        let text = base.replace("[dynamic]", &format!("[dynamic]\nimplicit_dt_s = {dt}"));
-        run_src("paper/expA-dynamic", &text, PlantKind::Dynamic).final_theta_deg
-    };
+    let run_at =
+        |dt: &str| run_with("paper/expA-dynamic", &format!("implicit_dt_s = {dt}")).final_theta_deg;
     let (coarse, fine) = (run_at("5e-4"), run_at("1e-4"));
     eprintln!("expA final θ at dt 5e-4: {coarse:?}, at 1e-4: {fine:?}");
     for (a, b) in coarse.iter().zip(&fine) {
@@ -294,14 +295,10 @@ fn input_wheel_motor_power_is_positive_and_the_same_on_both_integrators() {
 /// 0.1° of dt = 1e-4 s; without the substeps θ₂ is more than 0.3° off.
 #[test]
 fn implicit_substeps_resolve_gross_slip() {
-    let base = src("paper/proto4");
-    let run_with = |extra: &str| {
-        let text = base.replace("[dynamic]", &format!("[dynamic]\n{extra}"));
-        run_src("paper/proto4", &text, PlantKind::Dynamic).final_theta_deg
-    };
-    let fine = run_with("implicit_dt_s = 1e-4");
-    let default = run_with("");
-    let plain = run_with("slip_substeps = 1");
+    let final_theta = |keys: &str| run_with("paper/proto4", keys).final_theta_deg;
+    let fine = final_theta("implicit_dt_s = 1e-4");
+    let default = final_theta("");
+    let plain = final_theta("slip_substeps = 1");
     eprintln!("proto4 final θ: dt 1e-4 {fine:?}, default {default:?}, no substeps {plain:?}");
     for (a, b) in default.iter().zip(&fine) {
         assert!((a - b).abs() < 0.1, "{default:?} vs {fine:?}");
