@@ -492,6 +492,15 @@ impl ImplicitPlant {
 
     /// Stops the run when a ball has left its wheels or a state is not finite.
     fn guard(&self) -> Result<(), SimError> {
+        for (j, (q, qd)) in self.chain.q.iter().zip(&self.chain.qd).enumerate() {
+            if !(q.is_finite() && qd.is_finite()) {
+                return Err(SimError::Unstable {
+                    body: self.body_name(RBody::Link(j + 1)),
+                    reason: "is no longer finite".into(),
+                    t: self.t,
+                });
+            }
+        }
         for (gi, g) in self.gears.iter().enumerate() {
             let f = &self.frames[g.prev];
             let centre = f.o + f.rot() * g.centre_local;
