@@ -6,7 +6,7 @@ use nhsim::cmd::simulate;
 use nhsim_scenes::builtin::{builtin_path, BUILTIN};
 use nhsim_scenes::schema::PlantKind;
 use nhsim_scenes::Scene;
-use nhsim_sim::metrics::RunSummary;
+use nhsim_sim::run::metrics::RunSummary;
 
 fn src(name: &str) -> &'static str {
     BUILTIN.iter().find(|(n, _)| *n == name).unwrap().1

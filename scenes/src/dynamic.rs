@@ -4,8 +4,8 @@ use crate::scene::{ArmSetup, Validator};
 use crate::schema::{DynamicSpec, RigSpec};
 use crate::SceneError;
 use nhsim_contact::{Material, RimProfile};
-use nhsim_sim::dynamic::contact_model::GearContact;
-use nhsim_sim::dynamic::params::{DynamicParams, Integrator, LinkParams, RigParams};
+use nhsim_sim::plant::dynamic::contact_model::GearContact;
+use nhsim_sim::plant::dynamic::params::{DynamicParams, Integrator, LinkParams, RigParams};
 
 /// The dynamic plant's parameters and the trace interval [s].
 pub(crate) fn validate(

@@ -4,14 +4,14 @@
 use crate::error::SceneError;
 use crate::locate::{line_col, SourceMap};
 use crate::schema::*;
-use nhsim_sim::chained::ChainedForm;
-use nhsim_sim::dynamic::params::DynamicParams;
-use nhsim_sim::kinematics::{GearConstants, GearTrain};
-use nhsim_sim::metrics::RunSummary;
-use nhsim_sim::polynomial::PolynomialSteering;
-use nhsim_sim::pseudolinear::{lqr_gains, Pseudolinear};
-use nhsim_sim::sordalen::{Sordalen, SordalenGains};
-use nhsim_sim::time_scaling::TimeScaling;
+use nhsim_sim::control::polynomial::PolynomialSteering;
+use nhsim_sim::control::pseudolinear::{lqr_gains, Pseudolinear};
+use nhsim_sim::control::sordalen::{Sordalen, SordalenGains};
+use nhsim_sim::control::time_scaling::TimeScaling;
+use nhsim_sim::model::chained::ChainedForm;
+use nhsim_sim::model::kinematics::{GearConstants, GearTrain};
+use nhsim_sim::plant::dynamic::params::DynamicParams;
+use nhsim_sim::run::metrics::RunSummary;
 use nhsim_sim::{Configuration, ControlError, Controller, MAX_JOINTS, MIN_JOINTS};
 
 /// Largest scene file accepted [bytes].
@@ -508,7 +508,7 @@ impl Scene {
     pub fn build_controller(&self) -> Result<Box<dyn Controller + Send>, ControlError> {
         let Some(arm) = &self.arm else {
             let r = self.dynamic.rig.expect("a scene without an arm is a rig");
-            return Ok(Box::new(nhsim_sim::dynamic::rig::RigDrive {
+            return Ok(Box::new(nhsim_sim::control::rig_drive::RigDrive {
                 input_speed_radps: r.input_speed_radps,
                 ramp_s: r.ramp_s,
                 duration_s: self.duration_s.unwrap_or(0.0),

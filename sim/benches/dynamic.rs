@@ -6,14 +6,14 @@
 //! 0.01 s / that time.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use nhsim_sim::chained::ChainedForm;
-use nhsim_sim::dynamic::new_plant;
-use nhsim_sim::dynamic::params::{DynamicParams, Integrator, RigParams};
-use nhsim_sim::dynamic::rig::RigDrive;
-use nhsim_sim::kinematics::GearConstants;
+use nhsim_sim::control::polynomial::PolynomialSteering;
+use nhsim_sim::control::rig_drive::RigDrive;
+use nhsim_sim::control::time_scaling::TimeScaling;
+use nhsim_sim::model::chained::ChainedForm;
+use nhsim_sim::model::kinematics::GearConstants;
+use nhsim_sim::plant::dynamic::new_plant;
+use nhsim_sim::plant::dynamic::params::{DynamicParams, Integrator, RigParams};
 use nhsim_sim::plant::Plant;
-use nhsim_sim::polynomial::PolynomialSteering;
-use nhsim_sim::time_scaling::TimeScaling;
 use nhsim_sim::{Configuration, Controller};
 
 const SIM_S: f64 = 0.01;

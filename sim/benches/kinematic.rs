@@ -2,10 +2,10 @@
 //! inverse) and whole runs of simulation 4 on the kinematic plant, reported as steps per second.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use nhsim_sim::chained::ChainedForm;
-use nhsim_sim::kinematic_plant::KinematicPlant;
-use nhsim_sim::kinematics::GearConstants;
-use nhsim_sim::pseudolinear::{lqr_gains, Pseudolinear};
+use nhsim_sim::control::pseudolinear::{lqr_gains, Pseudolinear};
+use nhsim_sim::model::chained::ChainedForm;
+use nhsim_sim::model::kinematics::GearConstants;
+use nhsim_sim::plant::kinematic::KinematicPlant;
 use nhsim_sim::run::{run, RunSpec};
 use nhsim_sim::Configuration;
 use std::hint::black_box;

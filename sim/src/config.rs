@@ -22,7 +22,7 @@ impl Configuration {
     /// A configuration from joint angles [rad] and φ [rad].
     ///
     /// (One joint is allowed for the one-gear test rig; the chained form needs
-    /// [`MIN_JOINTS`], which [`crate::kinematics::GearConstants`] enforces.)
+    /// [`MIN_JOINTS`], which [`crate::model::kinematics::GearConstants`] enforces.)
     ///
     /// # Panics
     /// If the number of joints is outside `1..=MAX_JOINTS`; callers validate first.

@@ -7,37 +7,23 @@
 //! chained coordinates z₁…zₙ (accessors take the paper's 1-based index). The configuration is
 //! ξ = [θ₁, …, θ_{n−1}, φ]; in the chained-form chart x = [φ, θ₁, …, θ_{n−1}] (ERRATA 4).
 //!
-//! | module | paper |
-//! |---|---|
-//! | [`kinematics`] | (8)–(11) |
-//! | [`chained`] | Theorem 1 (25)–(29), Corollary 1 |
-//! | [`polynomial`] | (33)–(34), M and N |
-//! | [`time_scaling`] | (35)–(37) |
-//! | [`sordalen`] | (39)–(44) |
-//! | [`shift`] | (47)–(48) |
-//! | [`pseudolinear`], [`lqr`] | (45)–(46) |
-//! | [`metrics`] | E of (38) |
+//! Four wings, each named for what it holds:
+//!
+//! | wing | holds | paper |
+//! |---|---|---|
+//! | [`model`] | [`model::kinematics`], [`model::chained`], [`model::jet`] | (8)–(11), Theorem 1 (25)–(29), Corollary 1 |
+//! | [`control`] | the [`Controller`] interface and the laws: [`control::polynomial`], [`control::time_scaling`], [`control::sordalen`], [`control::pseudolinear`] with [`control::lqr`] and [`control::shift`] | (33)–(48) |
+//! | [`plant`] | the [`Plant`] interface, [`plant::kinematic`], [`plant::dynamic`] | (8)–(10); Sections II and IV as rigid bodies |
+//! | [`run`] | the run loop, [`run::metrics`] (E of (38)), [`run::visual`], [`run::report`] | |
 
-pub mod chained;
 pub mod config;
-pub mod controller;
-pub mod dynamic;
-pub mod jet;
-pub mod kinematic_plant;
-pub mod kinematics;
-pub mod lqr;
-pub mod metrics;
+pub mod control;
+pub mod model;
 pub mod plant;
-pub mod polynomial;
-pub mod pseudolinear;
 pub mod run;
-pub mod shift;
-pub mod sordalen;
-pub mod time_scaling;
-pub mod visual;
 
 pub use config::{Command, Configuration, MAX_DIM, MAX_JOINTS, MIN_JOINTS};
-pub use controller::{ControlError, Controller};
+pub use control::{ControlError, Controller};
 pub use plant::Plant;
 
 use thiserror::Error;

@@ -1,15 +1,15 @@
 //! The paper's laws on the kinematic plant: the properties Section V claims for each.
 
-use nhsim_sim::chained::ChainedForm;
-use nhsim_sim::kinematic_plant::KinematicPlant;
-use nhsim_sim::kinematics::GearConstants;
-use nhsim_sim::metrics::{error_index_deg, RunMetrics};
-use nhsim_sim::polynomial::PolynomialSteering;
-use nhsim_sim::pseudolinear::{lqr_gains, Pseudolinear};
+use nhsim_sim::control::polynomial::PolynomialSteering;
+use nhsim_sim::control::pseudolinear::{lqr_gains, Pseudolinear};
+use nhsim_sim::control::shift::shift_to_target;
+use nhsim_sim::control::sordalen::{Sordalen, SordalenGains};
+use nhsim_sim::control::time_scaling::TimeScaling;
+use nhsim_sim::model::chained::ChainedForm;
+use nhsim_sim::model::kinematics::GearConstants;
+use nhsim_sim::plant::kinematic::KinematicPlant;
+use nhsim_sim::run::metrics::{error_index_deg, RunMetrics};
 use nhsim_sim::run::{run, Frame, Observer, RunSpec};
-use nhsim_sim::shift::shift_to_target;
-use nhsim_sim::sordalen::{Sordalen, SordalenGains};
-use nhsim_sim::time_scaling::TimeScaling;
 use nhsim_sim::{Configuration, Controller};
 
 fn deg(v: &[f64]) -> Vec<f64> {
@@ -112,7 +112,7 @@ fn uniform_time_scaling_keeps_the_path_and_respects_the_u1_limit() {
 /// Records ‖q̄‖ at the start of every Sørdalen period.
 struct PeriodNorms {
     form: ChainedForm,
-    target: nhsim_sim::chained::ChainedCoords,
+    target: nhsim_sim::model::chained::ChainedCoords,
     period: f64,
     next: f64,
     norms: Vec<f64>,

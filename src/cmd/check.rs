@@ -4,7 +4,7 @@ use super::{load_scene, make_exact, simulate};
 use crate::cli::CheckArgs;
 use crate::Failure;
 use nhsim_scenes::{Check, BUILTIN};
-use nhsim_sim::metrics::RunSummary;
+use nhsim_sim::run::metrics::RunSummary;
 
 /// Looks up `metric` in a summary: `error_index_deg`, `final_theta_deg[1]`,
 /// `dynamic.rig.ratio_error`, `dynamic.gears[0].contacts[2].slip_fraction`. Booleans read as

@@ -10,10 +10,10 @@ use crate::Failure;
 use anyhow::anyhow;
 use nhsim_scenes::schema::PlantKind;
 use nhsim_scenes::Scene;
-use nhsim_sim::dynamic::new_plant;
-use nhsim_sim::kinematic_plant::KinematicPlant;
-use nhsim_sim::metrics::{error_index_deg, RunMetrics, RunSummary};
+use nhsim_sim::plant::dynamic::new_plant;
+use nhsim_sim::plant::kinematic::KinematicPlant;
 use nhsim_sim::plant::Plant;
+use nhsim_sim::run::metrics::{error_index_deg, RunMetrics, RunSummary};
 use nhsim_sim::run::{run, Observer, RunSpec};
 use nhsim_sim::Configuration;
 use nhsim_sim::SimError;
@@ -93,7 +93,7 @@ pub fn simulate(
 
 /// Switches the scene's dynamic plant to the reference integrator (`--exact`).
 pub fn make_exact(scene: &mut Scene) {
-    scene.dynamic.integrator = nhsim_sim::dynamic::params::Integrator::Exact;
+    scene.dynamic.integrator = nhsim_sim::plant::dynamic::params::Integrator::Exact;
 }
 
 /// Loads a scene argument, classifying a failure as bad input.

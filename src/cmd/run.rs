@@ -8,7 +8,7 @@ use crate::plot::PlotRecorder;
 use crate::Failure;
 use anyhow::{anyhow, Context};
 use nhsim_scenes::schema::PlantKind;
-use nhsim_sim::metrics::RunSummary;
+use nhsim_sim::run::metrics::RunSummary;
 use nhsim_sim::run::Observer;
 use nhsim_viewer::{RerunLogger, Sink};
 use std::path::PathBuf;

@@ -15,8 +15,8 @@
 //! Time lines: `sim_time` (seconds) and `step`. View coordinates: right-handed, z up. The
 //! recording carries a blueprint with the 3-D view beside the plots.
 
+use nhsim_sim::run::visual::{BodyPose, BodyVisual, ContactVisual, ShaftVisual, Shape};
 use nhsim_sim::run::{Frame, Observer};
-use nhsim_sim::visual::{BodyPose, BodyVisual, ContactVisual, ShaftVisual, Shape};
 use rerun::blueprint::{Blueprint, Horizontal, Spatial3DView, TimeSeriesView, Vertical};
 use rerun::{RecordingStream, RecordingStreamBuilder};
 use std::path::PathBuf;

@@ -6,7 +6,7 @@
 //! unsharded one.
 
 use super::plan::{Plan, Shard, Value};
-use nhsim_sim::metrics::RunSummary;
+use nhsim_sim::run::metrics::RunSummary;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write;
 

@@ -3,7 +3,7 @@
 //! rig runs through the same loop as the arm.
 
 use crate::config::{Command, Configuration};
-use crate::controller::{ControlError, Controller};
+use crate::control::{ControlError, Controller};
 
 /// Constant input-wheel speed after a ramp.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -2,15 +2,15 @@
 //!
 //! With v₁ = a₀ constant (45) the chained form of z̄ = (z̄₂…z̄ₙ) is the linear system (46)
 //! ż̄ = A z̄ + e₁ v₂, A_{i,j} = a₀ for i − j = 1 (ERRATA 8), stabilised by v₂ = −g·z̄ with g
-//! given or designed by LQR from Q and R ([`crate::lqr`]). The coordinates are shifted to the
+//! given or designed by LQR from Q and R ([`crate::control::lqr`]). The coordinates are shifted to the
 //! target by (47)–(48), and z̄₁ = z₁ − z₁ᵈ runs open loop to zero at rate a₀, which fixes the
 //! finite time of convergence t_f = −z̄₁(0)/a₀ (sim 4: 6.544/0.3272 = 20 s). After t_f, v₁ = 0.
 
-use crate::chained::{ChainedCoords, ChainedForm};
 use crate::config::{Command, Configuration, MAX_DIM};
-use crate::controller::{ControlError, Controller};
-use crate::lqr::{lqr, LqrError};
-use crate::shift::shift_to_target;
+use crate::control::lqr::{lqr, LqrError};
+use crate::control::shift::shift_to_target;
+use crate::control::{ControlError, Controller};
+use crate::model::chained::{ChainedCoords, ChainedForm};
 use nalgebra::DMatrix;
 
 /// The matrices A and B = e₁ of (46) for dimension n and rate a₀.

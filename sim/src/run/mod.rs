@@ -2,8 +2,11 @@
 //! duration or the controller's planned horizon. It knows nothing of files or viewers: those are
 //! [`Observer`]s supplied by the caller.
 
+pub mod metrics;
+pub mod visual;
+
 use crate::config::{Command, Configuration};
-use crate::controller::Controller;
+use crate::control::Controller;
 use crate::plant::Plant;
 use crate::SimError;
 use std::time::Instant;

@@ -5,8 +5,8 @@
 //! z̄ obeys the same chained form (18)–(20) with the same inputs, and z̄ = 0 exactly at z = zᵈ,
 //! so any law that stabilises the origin stabilises zᵈ.
 
-use crate::chained::ChainedCoords;
-use crate::jet::factorial;
+use crate::model::chained::ChainedCoords;
+use crate::model::jet::factorial;
 
 /// z̄ = z − zʳ(z₁; zᵈ).
 pub fn shift_to_target(z: &ChainedCoords, target: &ChainedCoords) -> ChainedCoords {

@@ -7,8 +7,16 @@
 //! call at any time inside a step (a kinematic plant calls it at every integrator stage, a
 //! sampled plant once per control period).
 
-use crate::chained::DomainError;
+pub mod lqr;
+pub mod polynomial;
+pub mod pseudolinear;
+pub mod rig_drive;
+pub mod shift;
+pub mod sordalen;
+pub mod time_scaling;
+
 use crate::config::{Command, Configuration};
+use crate::model::chained::DomainError;
 use thiserror::Error;
 
 /// Why a controller cannot produce a command.

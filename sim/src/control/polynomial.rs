@@ -10,11 +10,11 @@
 //! so the motor inputs u(t) = g⁻¹(x(t)) v(t) with x(t) = h⁻¹(z(t)) are available at any t
 //! without reading the plant: the law is truly open loop, as in experiment A.
 
-use crate::chained::{ChainedCoords, ChainedForm};
 use crate::config::{Command, Configuration, MAX_DIM};
-use crate::controller::{ControlError, Controller};
-use crate::jet::factorial;
-use crate::time_scaling::{TimeScaled, TimeScaling};
+use crate::control::time_scaling::{TimeScaled, TimeScaling};
+use crate::control::{ControlError, Controller};
+use crate::model::chained::{ChainedCoords, ChainedForm};
+use crate::model::jet::factorial;
 use nalgebra::{DMatrix, DVector};
 
 /// An open-loop input trajectory u(t) on [0, duration].
@@ -212,7 +212,7 @@ impl Controller for PolynomialSteering {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::GearConstants;
+    use crate::model::kinematics::GearConstants;
 
     #[test]
     fn planned_chained_state_hits_both_ends() {

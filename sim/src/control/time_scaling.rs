@@ -15,8 +15,8 @@
 //! max|u₁| is taken over a grid of [`GRID`] + 1 points of the plan.
 
 use crate::config::Command;
-use crate::controller::ControlError;
-use crate::polynomial::OpenLoopPlan;
+use crate::control::polynomial::OpenLoopPlan;
+use crate::control::ControlError;
 
 /// Grid intervals used to find max|u₁| and to tabulate s(t′).
 pub const GRID: usize = 20_000;

@@ -7,7 +7,7 @@
 //!
 //! The coefficients are generic over [`num_dual::DualNum`], so a jet of [`num_dual::Dual64`]
 //! carries, on top of the derivatives in s, the first derivative of every coefficient with
-//! respect to one seeded input (used for ∂z₂/∂θ₁ in [`crate::chained`]).
+//! respect to one seeded input (used for ∂z₂/∂θ₁ in [`crate::model::chained`]).
 //!
 //! Coefficients are computed one order at a time (`*_coeff` functions), which is what a
 //! Taylor-series ODE solution needs: coefficient k of the right-hand side gives coefficient k+1

@@ -72,7 +72,8 @@ impl ContactVisual {
     pub fn for_gears(gears: usize) -> Vec<ContactVisual> {
         (0..gears)
             .flat_map(|g| {
-                crate::dynamic::stats::CONTACT_NAMES.map(move |c| format!("gear{}/{c}", g + 1))
+                crate::plant::dynamic::stats::CONTACT_NAMES
+                    .map(move |c| format!("gear{}/{c}", g + 1))
             })
             .map(|name| ContactVisual {
                 name,

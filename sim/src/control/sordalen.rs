@@ -8,14 +8,14 @@
 //! z_{n−1}ᵈ = −λₙ zₙ/γ, zᵢᵈ = (−λ_{i+1}(z_{i+1} − z_{i+1}ᵈ) + ż_{i+1}ᵈ)/γ, i = n−2…2,
 //! which for n = 4 is exactly (40). The time derivatives żᵢᵈ are total derivatives along the
 //! closed loop (żⱼ = z_{j−1} v₁); they are computed exactly by a Taylor series in t
-//! ([`crate::jet`]). The law acts on the shifted coordinates z̄ of (47)–(48), so the target may
+//! ([`crate::model::jet`]). The law acts on the shifted coordinates z̄ of (47)–(48), so the target may
 //! be any configuration.
 
-use crate::chained::{ChainedCoords, ChainedForm};
 use crate::config::{Command, Configuration, MAX_DIM};
-use crate::controller::{ControlError, Controller};
-use crate::jet::{mul_coeff, sin_cos, Jet};
-use crate::shift::shift_to_target;
+use crate::control::shift::shift_to_target;
+use crate::control::{ControlError, Controller};
+use crate::model::chained::{ChainedCoords, ChainedForm};
+use crate::model::jet::{mul_coeff, sin_cos, Jet};
 
 /// Parameters of Sørdalen's law.
 #[derive(Clone, Debug, PartialEq)]
@@ -157,7 +157,7 @@ mod tests {
     /// For n = 4 the recursion must reproduce (40) written out by hand.
     #[test]
     fn recursion_reproduces_the_papers_four_dimensional_law() {
-        use crate::kinematics::GearConstants;
+        use crate::model::kinematics::GearConstants;
         let form = ChainedForm::new(GearConstants::new(&[0.1, 0.1, 1.0]).unwrap());
         let gains = SordalenGains {
             lambda: vec![0.5, 0.7, 0.9],

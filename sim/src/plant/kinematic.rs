@@ -3,10 +3,10 @@
 //! followed to O(dt⁴)). Encoders are ideal.
 
 use crate::config::{Command, Configuration, MAX_JOINTS};
-use crate::controller::Controller;
-use crate::kinematics::{velocity, GearConstants};
+use crate::control::Controller;
+use crate::model::kinematics::{velocity, GearConstants};
 use crate::plant::Plant;
-use crate::visual::{BodyPose, BodyVisual, Shape};
+use crate::run::visual::{BodyPose, BodyVisual, Shape};
 use crate::SimError;
 
 /// Link length used to draw the kinematic plant [m] (the model itself has no geometry).

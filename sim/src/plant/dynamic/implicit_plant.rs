@@ -12,9 +12,9 @@ use super::{
     ShaftOutput, IW, OW1, OW2, SW2,
 };
 use crate::config::{Command, Configuration};
-use crate::controller::Controller;
+use crate::control::Controller;
 use crate::plant::Plant;
-use crate::visual::{BodyPose, BodyVisual, ContactVisual, ShaftVisual};
+use crate::run::visual::{BodyPose, BodyVisual, ContactVisual, ShaftVisual};
 use crate::SimError;
 use nhsim_contact::BristleState;
 use rapier3d_f64::math::{Rotation, Vector};
@@ -716,8 +716,8 @@ impl Plant for ImplicitPlant {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dynamic::params::RigParams;
-    use crate::dynamic::rig::RigDrive;
+    use crate::control::rig_drive::RigDrive;
+    use crate::plant::dynamic::params::RigParams;
 
     /// Backward Euler only dissipates, so a run cannot make the energy guard fire; this injects
     /// unpaid energy into the state between steps (a free support wheel spun to 1000 rad/s,

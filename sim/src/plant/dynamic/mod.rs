@@ -39,7 +39,6 @@ pub(crate) mod implicit;
 pub mod implicit_plant;
 pub mod params;
 mod reduced;
-pub mod rig;
 pub mod stats;
 
 pub use implicit_plant::ImplicitPlant;
@@ -57,9 +56,9 @@ pub fn new_plant(
 }
 
 use crate::config::{Command, Configuration};
-use crate::controller::Controller;
+use crate::control::Controller;
 use crate::plant::Plant;
-use crate::visual::{BodyPose, BodyVisual, ContactVisual, ShaftVisual, Shape};
+use crate::run::visual::{BodyPose, BodyVisual, ContactVisual, ShaftVisual, Shape};
 use crate::SimError;
 use contact_model::GearContact;
 use geometry::ball_on_wheel;

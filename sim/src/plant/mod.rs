@@ -1,10 +1,13 @@
 //! The plant interface: what any model of the manipulator (kinematic or dynamic) offers the run
 //! loop. A plant owns its state; the run loop only reads encoders and asks for steps.
 
+pub mod dynamic;
+pub mod kinematic;
+
 use crate::config::{Command, Configuration};
-use crate::controller::Controller;
-use crate::dynamic::stats::DynamicReport;
-use crate::visual::{BodyPose, BodyVisual, ContactVisual, ShaftVisual};
+use crate::control::Controller;
+use crate::plant::dynamic::stats::DynamicReport;
+use crate::run::visual::{BodyPose, BodyVisual, ContactVisual, ShaftVisual};
 use crate::SimError;
 
 /// A model of the manipulator that can be stepped under a controller.

@@ -11,7 +11,7 @@
 //!   zᵢ = d^{n−i} θ_{n−1} / dφ^{n−i}  (i = 2…n),
 //!
 //! the "slope, curvature, …" of θ_{n−1} against φ, exactly like the trailer system's y, y′, y″.
-//! [`ChainedForm`] computes them by a Taylor-series solution of that flow ([`crate::jet`]):
+//! [`ChainedForm`] computes them by a Taylor-series solution of that flow ([`crate::model::jet`]):
 //! exact forward-mode derivatives, no finite differences. A dual number seeded on θ₁ gives
 //! ∂z₂/∂θ₁, and one more Taylor order gives L_g z₂, which together make the input map (28)–(29):
 //!
@@ -24,8 +24,8 @@
 //! [`DomainError`] naming the joint.
 
 use crate::config::{Command, Configuration, MAX_DIM, MAX_JOINTS};
-use crate::jet::{div_coeff, factorial, mul_coeff, sin_cos_coeff, Jet, Scalar};
-use crate::kinematics::GearConstants;
+use crate::model::jet::{div_coeff, factorial, mul_coeff, sin_cos_coeff, Jet, Scalar};
+use crate::model::kinematics::GearConstants;
 use num_dual::Dual64;
 use std::f64::consts::FRAC_PI_2;
 use thiserror::Error;
@@ -243,7 +243,7 @@ impl ChainedForm {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::velocity;
+    use crate::model::kinematics::velocity;
     use proptest::prelude::*;
 
     fn form(n: usize, seed: f64) -> ChainedForm {
