@@ -1,4 +1,4 @@
-//! The bad-input catalogue (issue 8): every case goes through the CLI and must give exit code 2,
+//! The bad-input catalogue: every case goes through the CLI and must give exit code 2,
 //! no panic, and a message that names the file and, for a field, its line and the field.
 
 use assert_cmd::Command;

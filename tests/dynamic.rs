@@ -1,5 +1,6 @@
-//! The dynamic plant against the physics it must show (issue 4, "Must show"). Long runs: the
-//! suite is built with opt-level 3 ([profile.test]).
+//! The dynamic plant against the physics it must show: the transmission ratio, slip past the
+//! friction limit, the shear limit, convergence in dt, and both integrators agreeing. Long runs:
+//! the suite is built optimised ([profile.test]).
 
 use assert_cmd::Command;
 use nhsim::cmd::simulate;
@@ -128,7 +129,7 @@ fn implicit_rig_ratio_does_not_depend_on_dt() {
 }
 
 /// Experiment A on the implicit integrator: the final angles at the default dt = 5e-4 s are
-/// within 0.05° of the run at dt = 1e-4 s (issue 7).
+/// within 0.05° of the run at dt = 1e-4 s.
 #[test]
 fn implicit_experiment_a_final_angles_converge_in_dt() {
     let run_at =

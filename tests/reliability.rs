@@ -1,4 +1,4 @@
-//! Reliability (issue 8): the fuzz corpora replayed through the fuzz targets' code (the CI
+//! Reliability: the fuzz corpora replayed through the fuzz targets' code (the CI
 //! smoke run), determinism of traces and summaries, and missing files.
 
 use assert_cmd::Command;

@@ -42,7 +42,7 @@ pub struct BallOnWheel {
 
 impl BallOnWheel {
     /// The paper's prototype: ball 19 mm, wheel 10 mm, crowned rim with crown radius = wheel
-    /// radius (circular contact; see contact-mechanics notes).
+    /// radius (circular contact; docs/paper-notes.md, note 14).
     pub fn prototype() -> Self {
         Self {
             ball_radius_m: 0.019,

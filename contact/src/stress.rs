@@ -251,7 +251,7 @@ mod tests {
 
     #[test]
     fn ellipse_raises_the_coefficient_slightly() {
-        // a/b ≈ 2: ≈ 0.32 p₀ (contact-mechanics notes), above the circular 0.31.
+        // a/b ≈ 2: ≈ 0.32 p₀ (Johnson 1985, §4.2), above the circular 0.31.
         let circ = MaxShear::search(1.0, 1.0, 0.3, 0.0).tau_over_p0;
         let ell = MaxShear::search(2.0, 1.0, 0.3, 0.0).tau_over_p0;
         assert!(ell > circ && ell < 0.33, "ellipse {ell}, circle {circ}");

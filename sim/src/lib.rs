@@ -5,7 +5,7 @@
 //! Conventions: SI units throughout (m, s, rad, N); angles in degrees appear only at the edges
 //! and are named `_deg`. Indices follow the paper: joints θ₁…θ_{n−1}, gear constants k₂…kₙ,
 //! chained coordinates z₁…zₙ (accessors take the paper's 1-based index). The configuration is
-//! ξ = [θ₁, …, θ_{n−1}, φ]; in the chained-form chart x = [φ, θ₁, …, θ_{n−1}] (ERRATA 4).
+//! ξ = [θ₁, …, θ_{n−1}, φ]; in the chained-form chart x = [φ, θ₁, …, θ_{n−1}] (docs/paper-notes.md, note 4).
 //!
 //! Four wings, each named for what it holds:
 //!

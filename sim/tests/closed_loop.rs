@@ -193,7 +193,7 @@ fn pseudolinear_loop_approaches_its_target() {
     let (m, dur) = run_kinematic(k, x0, &mut c, 1e-3, Some(20.0), &mut Nothing);
     let e = error_index_deg(m.last.unwrap().theta(), target.theta());
     eprintln!("sim4: E(0) = {e0}°, E(20 s) = {e}°, duration {dur}");
-    // ERRATA 12: an independent implementation ends with E of several degrees at 20 s, not the
+    // docs/paper-notes.md, note 12: an independent implementation ends with E of several degrees at 20 s, not the
     // paper's 1°. Required here: the loop approaches the target, E(20 s) well below E(0) = 60°.
     assert!(e < 0.25 * e0, "E = {e}°");
 }

@@ -1,7 +1,7 @@
 //! Feedback by pseudolinearization, Section V-C, (45)–(48).
 //!
 //! With v₁ = a₀ constant (45) the chained form of z̄ = (z̄₂…z̄ₙ) is the linear system (46)
-//! ż̄ = A z̄ + e₁ v₂, A_{i,j} = a₀ for i − j = 1 (ERRATA 8), stabilised by v₂ = −g·z̄ with g
+//! ż̄ = A z̄ + e₁ v₂, A_{i,j} = a₀ for i − j = 1 (docs/paper-notes.md, note 8), stabilised by v₂ = −g·z̄ with g
 //! given or designed by LQR from Q and R ([`crate::control::lqr`]). The coordinates are shifted to the
 //! target by (47)–(48), and z̄₁ = z₁ − z₁ᵈ runs open loop to zero at rate a₀, which fixes the
 //! finite time of convergence t_f = −z̄₁(0)/a₀ (sim 4: 6.544/0.3272 = 20 s). After t_f, v₁ = 0.
@@ -123,7 +123,7 @@ mod tests {
 
     #[test]
     fn lqr_gains_match_the_papers_simulation_4() {
-        // Section V-C: a₀ = −0.3272, Q = I, R = 0.1 → [3.7131, −5.7865, 3.1623] (ERRATA 11).
+        // Section V-C: a₀ = −0.3272, Q = I, R = 0.1 → [3.7131, −5.7865, 3.1623] (docs/paper-notes.md, note 11).
         let g = lqr_gains(4, -0.3272, &DMatrix::identity(3, 3), 0.1).unwrap();
         let paper = [3.7131, -5.7865, 3.1623];
         for (a, b) in g.iter().zip(paper) {

@@ -2,7 +2,7 @@
 //! (Sørdalen & Egeland 1995, refs. [38], [39]), general in n:
 //!
 //! v₁ = γ(z(tᵢ)) l(t), l(t) = (1 − cos ωt)/2, ω = 2π/T, tᵢ = iT;
-//! γ = sat(−[z₁(tᵢ) + sgn(z₁(tᵢ)) G(‖q(tᵢ)‖)] β, K), G = κ‖q‖^{1/(2(n−2))} (ERRATA 7),
+//! γ = sat(−[z₁(tᵢ) + sgn(z₁(tᵢ)) G(‖q(tᵢ)‖)] β, K), G = κ‖q‖^{1/(2(n−2))} (docs/paper-notes.md, note 7),
 //! β = 1/∫l = 2/T, q = (z₂…zₙ);
 //! v₂ = −λ₂(z₂ − z₂ᵈ) + ż₂ᵈ, with the recursion
 //! z_{n−1}ᵈ = −λₙ zₙ/γ, zᵢᵈ = (−λ_{i+1}(z_{i+1} − z_{i+1}ᵈ) + ż_{i+1}ᵈ)/γ, i = n−2…2,

@@ -1,6 +1,6 @@
 //! Chained-form conversion of the kinematic model: Theorem 1 (25)–(29) and Corollary 1.
 //!
-//! With x = [φ, θ₁, …, θ_{n−1}] (ERRATA 4) the model (30)–(32) is the triangular system
+//! With x = [φ, θ₁, …, θ_{n−1}] (docs/paper-notes.md, note 4) the model (30)–(32) is the triangular system
 //! ẋ₁ = μ₂ = φ̇, ẋ₂ = u₁ = θ̇₁, ẋ_{i+1} = f_{i+1}(x̲ᵢ) μ₂ with
 //! f_{i+1} = kᵢ tan θ_{i−1} / (kₙ Π_{j=i}^{n−1} cos θⱼ), i = 2…n−1.
 //!
@@ -20,7 +20,7 @@
 //! The inverse map is closed-form: zᵢ is affine in tan θ_{i−1} (only f_{i+1} contains θ_{i−1}),
 //! so θ_{n−1}, θ_{n−2}, …, θ₁ follow one after the other from zₙ, z_{n−1}, …, z₂.
 //!
-//! The chart is valid for |θᵢ| < π/2 (ERRATA 5); outside it every function here returns
+//! The chart is valid for |θᵢ| < π/2 (docs/paper-notes.md, note 5); outside it every function here returns
 //! [`DomainError`] naming the joint.
 
 use crate::config::{Command, Configuration, MAX_DIM, MAX_JOINTS};
@@ -85,7 +85,7 @@ pub struct ChartPoint {
     pub z: ChainedCoords,
     /// μ₂/u₂ = kₙ Π_{j=1}^{n−1} cos θⱼ, (32).
     pub phi_rate_per_u2: f64,
-    /// L_g z₂ = ∂h₂/∂x̲₃ · f̲₃, the first term of (29) (ERRATA 3).
+    /// L_g z₂ = ∂h₂/∂x̲₃ · f̲₃, the first term of (29) (docs/paper-notes.md, note 3).
     pub lie_z2: f64,
     /// ∂z₂/∂θ₁ = ∂h₂/∂x₂, the second term of (29); ≠ 0 inside the chart by (24).
     pub dz2_dtheta1: f64,

@@ -166,7 +166,7 @@ mod tests {
 
     #[test]
     fn equal_radii_and_tenfold_reduction_give_the_prototype_constants() {
-        // ERRATA 10: equal radii, η₁ = 1, η₂ = 1/10 give k = (0.1, 0.1, 1).
+        // docs/paper-notes.md, note 10: equal radii, η₁ = 1, η₂ = 1/10 give k = (0.1, 0.1, 1).
         let g = GearTrain {
             r_in_m: vec![0.01; 3],
             r_out_m: vec![0.01; 3],

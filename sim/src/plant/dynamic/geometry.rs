@@ -1,4 +1,4 @@
-//! Ball–wheel contact geometry, computed analytically (no colliders; rapier-0.36 notes).
+//! Ball–wheel contact geometry, computed analytically (no colliders: see docs/dynamic-plant.md).
 //!
 //! A crowned rim of crown radius ρ on a wheel of radius r is a torus whose tube (radius ρ)
 //! follows the circle of radius r − ρ about the axis; ρ = r degenerates to a sphere. The

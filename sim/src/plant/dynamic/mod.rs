@@ -10,7 +10,7 @@
 //!
 //! ## Bodies (per gear i, Fig. 2)
 //! - the ball: a free body held only by its five contacts (no colliders: rapier's own contact
-//!   must not act on these micrometre approaches, see the rapier-0.36 notes);
+//!   must not act on these micrometre approaches, see docs/dynamic-plant.md);
 //! - IW at the north pole, axis fixed to link i−1 (its x axis), on a revolute joint;
 //! - SW₁ at the south pole, axis ∥ IW, on a cantilever-spring tip (prismatic along z) on link i−1;
 //! - OW₁ (α = θᵢ) and OW₂ (α = θᵢ − 90°) on the equator, axes fixed to link i;

@@ -225,7 +225,7 @@ pub struct DynamicParams {
 
 impl DynamicParams {
     /// The transmission ratios for gear constants k₂…kₙ with equal wheel radii:
-    /// η₁ = 1 except η₁,ₙ₋₁ = kₙ, η₂,ᵢ = kᵢ (so (11) gives back k; ERRATA 10).
+    /// η₁ = 1 except η₁,ₙ₋₁ = kₙ, η₂,ᵢ = kᵢ (so (11) gives back k; docs/paper-notes.md, note 10).
     pub fn ratios_for(k: &[f64]) -> (Vec<f64>, Vec<f64>) {
         let m = k.len();
         let mut eta1 = vec![1.0; m - 1];
