@@ -5,10 +5,9 @@
 //! [`BallOnWheel::validate`] accepts, a material that [`Material::validate`] accepts, forces
 //! and approaches ≥ 0, μ ≥ 0, dt > 0), every output is finite.
 
-use crate::traction::hunt_crossley;
 use crate::{
     spin_coefficient, transmissible_torque, BallOnWheel, BristleState, ContactKinematics,
-    ContactModuli, HertzContact, HertzMethod, Material, RimProfile, TractionLaw,
+    ContactModuli, HertzContact, HertzMethod, HuntCrossley, Material, RimProfile, TractionLaw,
 };
 
 /// Decodes `data` as little-endian f64s (non-finite ones replaced by 1) and exercises Hertz,
@@ -84,12 +83,11 @@ pub fn exercise(data: &[u8]) -> Result<(), String> {
     finite("stiffness(delta)", hertz.stiffness(patch.delta))?;
     finite(
         "hunt_crossley",
-        hunt_crossley(
-            hertz.k_hertz(),
-            patch.delta,
-            get(15, 0.0).clamp(-1e3, 1e3),
-            0.5,
-        ),
+        HuntCrossley {
+            k_hertz: hertz.k_hertz(),
+            damping_s_per_m: 0.5,
+        }
+        .force(patch.delta, get(15, 0.0).clamp(-1e3, 1e3)),
     )?;
     finite(
         "transmissible_torque",

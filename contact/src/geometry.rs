@@ -81,3 +81,125 @@ impl BallOnWheel {
         (kb + 1.0 / self.wheel_radius_m, ky)
     }
 }
+
+/// Where and how deep a ball touches a wheel rim, in world coordinates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RimContact {
+    /// Unit normal from wheel to ball.
+    pub normal: [f64; 3],
+    /// Approach δ [m] (> 0 in contact).
+    pub delta: f64,
+    /// The contact point, midway between the two surfaces [m].
+    pub point: [f64; 3],
+    /// Rolling direction a × n (unit).
+    pub t_roll: [f64; 3],
+    /// Lateral direction n × t_roll (unit).
+    pub t_lat: [f64; 3],
+}
+
+/// Contact of a ball (centre `c`, radius `r_ball`) with a wheel (centre `w`, unit axis `a`,
+/// radius `r_wheel`, rim `rim`), computed analytically.
+///
+/// A crowned rim of crown radius ρ is a torus whose tube (radius ρ) follows the circle of
+/// radius r − ρ about the axis (ρ = r degenerates to a sphere). The nearest tube-circle point q
+/// to the ball centre gives the normal n = (c − q)/|c − q| and the approach δ = R + ρ − |c − q|.
+/// A flat rim is a cylinder: n is the radial direction and δ = R + r − (distance of c from the
+/// axis).
+pub fn ball_on_rim(
+    c: [f64; 3],
+    r_ball: f64,
+    w: [f64; 3],
+    a: [f64; 3],
+    r_wheel: f64,
+    rim: RimProfile,
+) -> RimContact {
+    use crate::vec3::{add, cross, dot, length, normalize, orthonormal, scale, sub};
+    let d = sub(c, w);
+    let radial = sub(d, scale(a, dot(d, a)));
+    let rl = length(radial);
+    let u = if rl > 1e-300 {
+        radial.map(|x| x / rl)
+    } else {
+        orthonormal(a)
+    };
+    let (normal, delta) = match rim {
+        RimProfile::Crowned { crown_radius_m } => {
+            let q = add(w, scale(u, (r_wheel - crown_radius_m).max(0.0)));
+            let wq = sub(c, q);
+            let dist = length(wq);
+            (wq.map(|x| x / dist), r_ball + crown_radius_m - dist)
+        }
+        RimProfile::Flat => (u, r_ball + r_wheel - rl),
+    };
+    let point = sub(c, scale(normal, r_ball - 0.5 * delta));
+    let t_roll = normalize(cross(a, normal));
+    RimContact {
+        normal,
+        delta,
+        point,
+        t_roll,
+        t_lat: cross(normal, t_roll),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn crowned_and_flat_rims_give_the_same_depth_in_the_wheel_plane() {
+        let a = [1.0, 0.0, 0.0];
+        let w = [0.0, 0.0, 0.029 - 2e-6];
+        for rim in [
+            RimProfile::Crowned {
+                crown_radius_m: 0.01,
+            },
+            RimProfile::Flat,
+        ] {
+            let cp = ball_on_rim([0.0; 3], 0.019, w, a, 0.010, rim);
+            assert!((cp.delta - 2e-6).abs() < 1e-15);
+            assert!((cp.normal[2] + 1.0).abs() < 1e-12 && cp.normal[0].abs() < 1e-12);
+            assert!((cp.point[2] - (0.019 - 1e-6)).abs() < 1e-15);
+            // A wheel spinning about +x moves its bottom point along +y: t_roll = a × n.
+            assert!((cp.t_roll[1] - 1.0).abs() < 1e-12);
+            // t_lat = n × t_roll completes a right-handed frame with the axle.
+            assert!((cp.t_lat[0] - 1.0).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn torus_rim_sees_a_ball_off_its_plane() {
+        // Crown 5 mm on a 10 mm wheel: tube circle radius 5 mm. A ball displaced along the axis
+        // rolls over the crown: the normal tilts toward the axis direction, and the approach
+        // falls by the crown's sag.
+        let cp = ball_on_rim(
+            [0.002, 0.0, 0.0],
+            0.019,
+            [0.0, 0.0, 0.029],
+            [1.0, 0.0, 0.0],
+            0.010,
+            RimProfile::Crowned {
+                crown_radius_m: 0.005,
+            },
+        );
+        assert!(cp.normal[0] > 0.0 && cp.delta < 0.0);
+        // |c − q| with q = (0, 0, 0.024): √(0.002² + 0.024²); δ = R + ρ − that.
+        let want = 0.019 + 0.005 - (0.002f64.powi(2) + 0.024f64.powi(2)).sqrt();
+        assert!((cp.delta - want).abs() < 1e-15, "{} vs {want}", cp.delta);
+    }
+
+    #[test]
+    fn a_ball_on_the_axle_gets_a_normal_all_the_same() {
+        let cp = ball_on_rim(
+            [0.0; 3],
+            0.019,
+            [0.0; 3],
+            [0.0, 0.0, 1.0],
+            0.010,
+            RimProfile::Flat,
+        );
+        assert!(cp.normal.iter().all(|x| x.is_finite()));
+        assert!((crate::vec3::length(cp.normal) - 1.0).abs() < 1e-12);
+        assert!(crate::vec3::dot(cp.normal, [0.0, 0.0, 1.0]).abs() < 1e-12);
+    }
+}

@@ -1,7 +1,8 @@
 //! # nhsim-contact: contact mechanics of a ball between wheels
 //!
 //! Pure functions and small types, no rigid-body engine: materials ([`material`]), the Hertz
-//! normal contact ([`hertz`], with [`elliptic`] integrals and [`geometry`]), subsurface stress
+//! normal contact ([`hertz`], with [`elliptic`] integrals and [`geometry`], the ball-on-rim
+//! geometry included; [`hunt_crossley`] its damping), subsurface stress
 //! ([`stress`] from the [`kernels`] of Boussinesq and Cerruti), limits ([`limits`]) and the
 //! stateful traction law ([`traction`]). SI units throughout: m, N, Pa, s, rad.
 
@@ -9,14 +10,17 @@ pub mod elliptic;
 pub mod fuzzing;
 pub mod geometry;
 pub mod hertz;
+pub mod hunt_crossley;
 pub mod kernels;
 pub mod limits;
 pub mod material;
 pub mod stress;
 pub mod traction;
+mod vec3;
 
-pub use geometry::{BallOnWheel, RimProfile};
+pub use geometry::{ball_on_rim, BallOnWheel, RimContact, RimProfile};
 pub use hertz::{HertzContact, HertzMethod, Patch};
+pub use hunt_crossley::{HuntCrossley, NormalStiffness};
 pub use limits::{allowable_normal_force, spin_coefficient, transmissible_torque};
 pub use material::{ContactModuli, Material};
 pub use stress::MaxShear;

@@ -1,5 +1,4 @@
-//! Stateful tangential contact law for rolling, creeping and sliding steel contacts, and the
-//! Hunt–Crossley normal damping.
+//! Stateful tangential contact law for rolling, creeping and sliding steel contacts.
 //!
 //! ## Model
 //! Each contact keeps an elastic pre-sliding ("bristle") state: a tangential displacement
@@ -28,7 +27,7 @@
 //! taken from the updated state, so the discrete law is unconditionally stable and dissipative
 //! over any closed cycle, and its steady creep equals Kalker's linear value exactly.
 //!
-//! Normal damping is Hunt & Crossley (1975): F = K δ^{3/2}(1 + (3/2)c δ̇), never pulling.
+//! The normal force beside it is Hunt & Crossley's ([`crate::hunt_crossley`]).
 
 use crate::hertz::Patch;
 use crate::material::ContactModuli;
@@ -289,16 +288,6 @@ impl TractionLaw {
     }
 }
 
-/// Hunt–Crossley normal force F = K δ^{3/2}(1 + (3/2) c δ̇), clamped at 0 (no adhesion) [N].
-/// K from [`crate::hertz::HertzContact::k_hertz`], c [s/m] (≈ 0.2·(1 − e)/v_impact for a
-/// restitution e at impact speed v).
-pub fn hunt_crossley(k_hertz: f64, delta: f64, delta_rate: f64, c: f64) -> f64 {
-    if delta <= 0.0 {
-        return 0.0;
-    }
-    (k_hertz * delta.powf(1.5) * (1.0 + 1.5 * c * delta_rate)).max(0.0)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -519,14 +508,5 @@ mod tests {
                 + 0.5 * law.torsional_stiffness(&patch) * st.theta.powi(2);
             prop_assert!(work + stored <= 1e-15, "work {work:e}, stored {stored:e}");
         }
-    }
-
-    #[test]
-    fn hunt_crossley_never_pulls_and_damps_approach() {
-        assert_eq!(hunt_crossley(1e10, -1e-6, 0.0, 0.1), 0.0);
-        let f0 = hunt_crossley(1e10, 2e-6, 0.0, 0.1);
-        assert!((f0 - 1e10 * (2e-6f64).powf(1.5)).abs() < 1e-9);
-        assert!(hunt_crossley(1e10, 2e-6, 0.01, 0.1) > f0);
-        assert_eq!(hunt_crossley(1e10, 2e-6, -100.0, 0.1), 0.0);
     }
 }

@@ -4,17 +4,18 @@ use crate::scene::{ArmSetup, Validator};
 use crate::schema::{DynamicSpec, RigSpec};
 use crate::SceneError;
 use nhsim_contact::{Material, RimProfile};
-use nhsim_sim::plant::dynamic::contact_model::GearContact;
 use nhsim_sim::plant::dynamic::params::{DynamicParams, Integrator, LinkParams, RigParams};
+use nhsim_sim::plant::dynamic::GearModel;
+use nhsim_sim::Configuration;
 
-/// The dynamic plant's parameters and the trace interval [s].
+/// The dynamic plant's parameters, its compiled model and the trace interval [s].
 pub(crate) fn validate(
     d: &DynamicSpec,
     rig: Option<&RigSpec>,
     arm: Option<&ArmSetup>,
     material: &Material,
     v: &Validator,
-) -> Result<(DynamicParams, f64), SceneError> {
+) -> Result<(DynamicParams, GearModel, f64), SceneError> {
     let f = |k: &str| format!("dynamic.{k}");
     let pos = |k: &str, x: Option<f64>, default: f64| -> Result<f64, SceneError> {
         let x = x.unwrap_or(default);
@@ -174,8 +175,15 @@ pub(crate) fn validate(
             ramp_s: r.ramp_s,
         });
     }
-    // The material limit on the preload (error unless the scene allows overload).
-    let allowable = GearContact::new(&p).allowable_n;
+    // The model, compiled once: the plant takes it, and the material limit on the preload
+    // (an error unless the scene allows overload) is its allowable normal force.
+    let x0 = match (arm, p.rig) {
+        (Some(a), _) => a.initial,
+        (None, Some(r)) => Configuration::new(&[r.alpha_rad], 0.0),
+        (None, None) => unreachable!("a scene is an arm or a rig"),
+    };
+    let model = GearModel::compile(&p, &x0).map_err(|e| v.err("dynamic", e.to_string()))?;
+    let allowable = model.allowable_normal_force_n();
     let preload = p.gear.preload_n();
     if preload > allowable && !d.allow_overload {
         let field = if d.spacer_mm.is_some() {
@@ -191,5 +199,5 @@ pub(crate) fn validate(
             ),
         ));
     }
-    Ok((p, trace))
+    Ok((p, model, trace))
 }

@@ -11,6 +11,7 @@ use nhsim_sim::control::time_scaling::TimeScaling;
 use nhsim_sim::model::chained::ChainedForm;
 use nhsim_sim::model::kinematics::{GearConstants, GearTrain};
 use nhsim_sim::plant::dynamic::params::DynamicParams;
+use nhsim_sim::plant::dynamic::GearModel;
 use nhsim_sim::run::metrics::RunSummary;
 use nhsim_sim::{Configuration, ControlError, Controller, MAX_JOINTS, MIN_JOINTS};
 
@@ -91,6 +92,8 @@ pub struct Scene {
     pub material: nhsim_contact::Material,
     /// The dynamic plant's parameters (the rig's included, when this is a rig scene).
     pub dynamic: DynamicParams,
+    /// The dynamic plant's compiled model (of `dynamic`, at the scene's initial configuration).
+    pub model: GearModel,
     /// Interval between trace rows on the dynamic plant [s].
     pub trace_interval_s: f64,
 }
@@ -437,7 +440,7 @@ impl Scene {
             let nhsim_contact::material::MaterialError::Range { field, .. } = &e;
             v.err(&format!("material.{field}"), e.to_string())
         })?;
-        let (dynamic, trace_interval_s) =
+        let (dynamic, model, trace_interval_s) =
             crate::dynamic::validate(&raw.dynamic, raw.rig.as_ref(), arm.as_ref(), &material, v)?;
         let plant = match (raw.rig.is_some(), s.plant) {
             (true, Some(PlantKind::Kinematic)) => {
@@ -500,6 +503,7 @@ impl Scene {
             expect,
             material,
             dynamic,
+            model,
             trace_interval_s,
         })
     }

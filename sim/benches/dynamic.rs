@@ -11,8 +11,8 @@ use nhsim_sim::control::rig_drive::RigDrive;
 use nhsim_sim::control::time_scaling::TimeScaling;
 use nhsim_sim::model::chained::ChainedForm;
 use nhsim_sim::model::kinematics::GearConstants;
-use nhsim_sim::plant::dynamic::new_plant;
 use nhsim_sim::plant::dynamic::params::{DynamicParams, Integrator, RigParams};
+use nhsim_sim::plant::dynamic::{GearModel, GearPlant};
 use nhsim_sim::plant::Plant;
 use nhsim_sim::{Configuration, Controller};
 
@@ -68,14 +68,14 @@ fn dynamic(c: &mut Criterion) {
             let p = with(DynamicParams::prototype_rig(rig, preload), integrator);
             let dt = p.step_s();
             let x = Configuration::new(&[rig.alpha_rad], 0.0);
-            let mut plant = new_plant(p, &x).unwrap();
+            let mut plant = GearPlant::new(GearModel::compile(&p, &x).unwrap());
             let mut drive = RigDrive {
                 input_speed_radps: 10.0,
                 ramp_s: 0.0,
                 duration_s: 1e9,
             };
             g.bench_function(format!("{name}/{tag}"), |b| {
-                b.iter(|| steps(plant.as_mut(), &mut drive, dt))
+                b.iter(|| steps(&mut plant, &mut drive, dt))
             });
         }
         for (name, k, from, to, u1) in [
@@ -97,9 +97,9 @@ fn dynamic(c: &mut Criterion) {
             let (p, x0, mut ctrl) = arm(k, from, to, u1);
             let p = with(p, integrator);
             let dt = p.step_s();
-            let mut plant = new_plant(p, &x0).unwrap();
+            let mut plant = GearPlant::new(GearModel::compile(&p, &x0).unwrap());
             g.bench_function(format!("{name}/{tag}"), |b| {
-                b.iter(|| steps(plant.as_mut(), &mut ctrl, dt))
+                b.iter(|| steps(&mut plant, &mut ctrl, dt))
             });
         }
     }

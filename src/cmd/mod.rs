@@ -10,7 +10,7 @@ use crate::Failure;
 use anyhow::anyhow;
 use nhsim_scenes::schema::PlantKind;
 use nhsim_scenes::Scene;
-use nhsim_sim::plant::dynamic::new_plant;
+use nhsim_sim::plant::dynamic::GearPlant;
 use nhsim_sim::plant::kinematic::KinematicPlant;
 use nhsim_sim::plant::Plant;
 use nhsim_sim::run::metrics::{error_index_deg, RunMetrics, RunSummary};
@@ -44,8 +44,7 @@ pub fn simulate(
                 .ok_or_else(|| input("a [rig] scene runs on the dynamic plant only".into()))?;
             Box::new(KinematicPlant::new(arm.gears, initial))
         }
-        PlantKind::Dynamic => new_plant(scene.dynamic.clone(), &initial)
-            .map_err(|e| Failure::Sim(anyhow!("{}: {e}", scene.name)))?,
+        PlantKind::Dynamic => Box::new(GearPlant::new(scene.model.clone())),
     };
     let mut metrics = RunMetrics::default();
     let spec = RunSpec {
@@ -93,7 +92,10 @@ pub fn simulate(
 
 /// Switches the scene's dynamic plant to the reference integrator (`--exact`).
 pub fn make_exact(scene: &mut Scene) {
-    scene.dynamic.integrator = nhsim_sim::plant::dynamic::params::Integrator::Exact;
+    scene.dynamic.integrator = nhsim_sim::plant::dynamic::Integrator::Exact;
+    scene
+        .model
+        .set_integrator(nhsim_sim::plant::dynamic::Integrator::Exact);
 }
 
 /// Loads a scene argument, classifying a failure as bad input.

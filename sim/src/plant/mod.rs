@@ -6,7 +6,7 @@ pub mod kinematic;
 
 use crate::config::{Command, Configuration};
 use crate::control::Controller;
-use crate::plant::dynamic::stats::DynamicReport;
+use crate::run::report::DynamicReport;
 use crate::run::visual::{BodyPose, BodyVisual, ContactVisual, ShaftVisual};
 use crate::SimError;
 

@@ -82,7 +82,7 @@ pub struct RunSummary {
     /// Simulated seconds per wall-clock second.
     pub real_time_factor: f64,
     /// Contacts, motors and limits (dynamic plant only).
-    pub dynamic: Option<crate::plant::dynamic::stats::DynamicReport>,
+    pub dynamic: Option<crate::run::report::DynamicReport>,
 }
 
 impl RunSummary {

@@ -3,6 +3,7 @@
 //! [`Observer`]s supplied by the caller.
 
 pub mod metrics;
+pub mod report;
 pub mod visual;
 
 use crate::config::{Command, Configuration};

@@ -67,22 +67,6 @@ pub struct ContactVisual {
     pub tau_max_pa: f64,
 }
 
-impl ContactVisual {
-    /// The five contacts of each of `gears` gears, named `gear<j>/<contact>`, unloaded.
-    pub fn for_gears(gears: usize) -> Vec<ContactVisual> {
-        (0..gears)
-            .flat_map(|g| {
-                crate::plant::dynamic::stats::CONTACT_NAMES
-                    .map(move |c| format!("gear{}/{c}", g + 1))
-            })
-            .map(|name| ContactVisual {
-                name,
-                ..Default::default()
-            })
-            .collect()
-    }
-}
-
 /// A transmission shaft, drawn as a line from the driving wheel to what it drives.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ShaftVisual {

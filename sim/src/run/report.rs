@@ -1,20 +1,19 @@
-//! What the dynamic plant reports: per contact, per motor, and for the test rig.
+//! What a plant with contacts reports at the end of a run, in plant-neutral terms: per contact,
+//! per motor, for the one-gear test rig, and for an implicit integrator's iterations. These are
+//! the `dynamic` part of `summary.json`; a plant's recorder fills them.
 
 use serde::Serialize;
 
-/// The five contacts of a gear, in order.
-pub const CONTACT_NAMES: [&str; 5] = ["IW", "SW1", "OW1", "OW2", "SW2"];
-
-/// Extremes and totals of one ball–wheel contact over a run.
+/// Extremes and fractions of one ball–wheel contact over a run.
 #[derive(Debug, Clone, Default, Serialize, PartialEq)]
-pub struct ContactStats {
+pub struct ContactReport {
     /// Contact name (IW, SW1, OW1, OW2, SW2).
     pub name: String,
     /// max normal force [N].
     pub max_normal_force_n: f64,
     /// max of the maximum subsurface shear stress τ_max [Pa].
     pub max_tau_max_pa: f64,
-    /// min of strength/τ_max (∞ printed as null when never loaded).
+    /// min of strength/τ_max (f64::MAX when never loaded).
     pub min_shear_margin: f64,
     /// max slip speed (creep or gross slip) [m/s].
     pub max_slip_speed_mps: f64,
@@ -29,51 +28,20 @@ pub struct ContactStats {
     pub max_traction_n: f64,
     /// max torque the rolling-direction traction puts about the wheel's axle, |F_roll| r_w [N·m].
     pub max_torque_n_m: f64,
-    #[serde(skip)]
-    pub(crate) slip_time_s: f64,
-    #[serde(skip)]
-    pub(crate) gross_time_s: f64,
-    #[serde(skip)]
-    pub(crate) time_s: f64,
-}
-
-impl ContactStats {
-    pub(crate) fn new(name: &str) -> Self {
-        Self {
-            name: name.into(),
-            min_shear_margin: f64::INFINITY,
-            ..Default::default()
-        }
-    }
-
-    pub(crate) fn finish(&mut self) {
-        let frac = |t: f64| {
-            if self.time_s > 0.0 {
-                t / self.time_s
-            } else {
-                0.0
-            }
-        };
-        self.slip_fraction = frac(self.slip_time_s);
-        self.gross_slip_fraction = frac(self.gross_time_s);
-        if !self.min_shear_margin.is_finite() {
-            self.min_shear_margin = f64::MAX;
-        }
-    }
 }
 
 /// One gear's contacts.
 #[derive(Debug, Clone, Default, Serialize, PartialEq)]
-pub struct GearStats {
+pub struct GearReport {
     /// Joint number (1-based).
     pub joint: usize,
     /// IW, SW1, OW1, OW2, SW2.
-    pub contacts: Vec<ContactStats>,
+    pub contacts: Vec<ContactReport>,
 }
 
 /// A base motor over the run.
 #[derive(Debug, Clone, Default, Serialize, PartialEq)]
-pub struct MotorStats {
+pub struct MotorReport {
     /// "joint1" (u₁) or "input_wheel" (u₂).
     pub name: String,
     /// max |torque| [N·m].
@@ -84,37 +52,11 @@ pub struct MotorStats {
     pub torque_saturated_fraction: f64,
     /// Fraction of control periods whose command exceeded the speed limit (clamped).
     pub speed_clamped_fraction: f64,
-    #[serde(skip)]
-    pub(crate) sat_steps: u64,
-    #[serde(skip)]
-    pub(crate) steps: u64,
-    #[serde(skip)]
-    pub(crate) clamped: u64,
-    #[serde(skip)]
-    pub(crate) commands: u64,
-}
-
-impl MotorStats {
-    /// The two base motors: joint 1 (u₁) and the input wheel (u₂).
-    pub(crate) fn pair(p: &super::params::DynamicParams) -> [MotorStats; 2] {
-        [
-            MotorStats {
-                name: "joint1".into(),
-                torque_limit_n_m: p.joint_motor.torque_limit_n_m,
-                ..Default::default()
-            },
-            MotorStats {
-                name: "input_wheel".into(),
-                torque_limit_n_m: p.wheel_motor.torque_limit_n_m,
-                ..Default::default()
-            },
-        ]
-    }
 }
 
 /// The one-gear rig's transmission ratio.
 #[derive(Debug, Clone, Default, Serialize, PartialEq)]
-pub struct RigStats {
+pub struct RigReport {
     /// α [deg].
     pub alpha_deg: f64,
     /// Time-averaged ω_OW₁/ρ after twice the ramp time (at least 0.02 s), when the start-up
@@ -128,31 +70,11 @@ pub struct RigStats {
     pub load_torque_n_m: f64,
     /// μ N r_O at OW₁ with the mean OW₁ normal force of the window [N·m].
     pub friction_limit_torque_n_m: f64,
-    #[serde(skip)]
-    pub(crate) ow_angle: f64,
-    #[serde(skip)]
-    pub(crate) iw_angle: f64,
-    #[serde(skip)]
-    pub(crate) normal_sum: f64,
-    #[serde(skip)]
-    pub(crate) samples: u64,
 }
 
-impl RigStats {
-    /// Empty statistics for the rig of `p`, if it is one.
-    pub(crate) fn for_rig(p: &super::params::DynamicParams) -> Option<RigStats> {
-        p.rig.map(|r| RigStats {
-            alpha_deg: r.alpha_rad.to_degrees(),
-            ideal_ratio: r.alpha_rad.cos(),
-            load_torque_n_m: r.load_torque_n_m,
-            ..Default::default()
-        })
-    }
-}
-
-/// How the implicit integrator's Newton iterations went (see [`super::implicit`]).
+/// How an implicit integrator's Newton iterations went.
 #[derive(Debug, Clone, Default, Serialize, PartialEq)]
-pub struct NewtonStats {
+pub struct NewtonReport {
     /// Steps taken.
     pub steps: u64,
     /// Linear solves, over all steps (≥ steps).
@@ -173,9 +95,9 @@ pub struct DynamicReport {
     /// Safety factor.
     pub safety_factor: f64,
     /// Per gear.
-    pub gears: Vec<GearStats>,
+    pub gears: Vec<GearReport>,
     /// Base motors.
-    pub motors: Vec<MotorStats>,
+    pub motors: Vec<MotorReport>,
     /// Some contact's normal force exceeded the allowable force.
     pub normal_force_exceeded: bool,
     /// Some contact's τ_max exceeded strength / safety factor.
@@ -197,7 +119,7 @@ pub struct DynamicReport {
     /// Largest torque an output wheel (OW₁, OW₂) took from its ball [N·m].
     pub max_transmitted_torque_n_m: f64,
     /// The test rig's ratio, when the plant is the rig.
-    pub rig: Option<RigStats>,
+    pub rig: Option<RigReport>,
     /// The implicit integrator's iterations (absent for `exact`).
-    pub newton: Option<NewtonStats>,
+    pub newton: Option<NewtonReport>,
 }
