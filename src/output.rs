@@ -1,6 +1,7 @@
 //! Files a run writes: the streaming trace (CSV) and the summary (JSON, written atomically).
 
 use anyhow::{Context, Result};
+use nhsim_sim::run::columns::TraceColumn;
 use nhsim_sim::run::{Frame, Observer};
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -13,7 +14,7 @@ pub struct TraceWriter {
     out: BufWriter<File>,
     header_done: bool,
     path: PathBuf,
-    extra: Vec<String>,
+    extra: Vec<TraceColumn>,
     interval_s: f64,
     next_t: f64,
 }
@@ -41,7 +42,7 @@ impl TraceWriter {
 }
 
 impl Observer for TraceWriter {
-    fn start(&mut self, extra: &[String]) -> Result<(), String> {
+    fn start(&mut self, extra: &[TraceColumn]) -> Result<(), String> {
         self.extra = extra.to_vec();
         Ok(())
     }
@@ -60,7 +61,7 @@ impl Observer for TraceWriter {
                 }
                 write!(w, ",phi,u1,u2")?;
                 for c in &self.extra {
-                    write!(w, ",{c}")?;
+                    write!(w, ",{}", c.name)?;
                 }
                 writeln!(w)?;
                 self.header_done = true;

@@ -15,6 +15,7 @@
 //! Time lines: `sim_time` (seconds) and `step`. View coordinates: right-handed, z up. The
 //! recording carries a blueprint with the 3-D view beside the plots.
 
+use nhsim_sim::run::columns::{ColumnKind, TraceColumn};
 use nhsim_sim::run::visual::{BodyPose, BodyVisual, ContactVisual, ShaftVisual, Shape};
 use nhsim_sim::run::{Frame, Observer};
 use rerun::blueprint::{Blueprint, Horizontal, Spatial3DView, TimeSeriesView, Vertical};
@@ -59,7 +60,7 @@ pub struct RerunLogger {
     poses: Vec<BodyPose>,
     contacts: Vec<ContactVisual>,
     shafts: Vec<ShaftVisual>,
-    extra_names: Vec<String>,
+    extra_columns: Vec<TraceColumn>,
     target_theta: Vec<f64>,
     strength_pa: Option<f64>,
 }
@@ -134,7 +135,7 @@ impl RerunLogger {
                 poses: Vec::new(),
                 contacts: Vec::new(),
                 shafts: Vec::new(),
-                extra_names: Vec::new(),
+                extra_columns: Vec::new(),
                 target_theta: target_theta_rad.to_vec(),
                 strength_pa: None,
             },
@@ -267,10 +268,10 @@ impl RerunLogger {
         rec.log("plots/phi", &rerun::Scalars::single(f.y.phi))?;
         rec.log("plots/inputs/u1", &rerun::Scalars::single(f.u.u1))?;
         rec.log("plots/inputs/u2", &rerun::Scalars::single(f.u.u2))?;
-        for (name, v) in self.extra_names.iter().zip(f.extra) {
-            if let Some(m) = name.strip_suffix("_torque_nm") {
+        for (c, v) in self.extra_columns.iter().zip(f.extra) {
+            if let ColumnKind::MotorTorque { motor } = c.kind {
                 rec.log(
-                    format!("plots/motor_torque/{m}"),
+                    format!("plots/motor_torque/motor{}", motor + 1),
                     &rerun::Scalars::single(*v),
                 )?;
             }
@@ -289,8 +290,8 @@ impl RerunLogger {
 }
 
 impl Observer for RerunLogger {
-    fn start(&mut self, extra_columns: &[String]) -> Result<(), String> {
-        self.extra_names = extra_columns.to_vec();
+    fn start(&mut self, extra_columns: &[TraceColumn]) -> Result<(), String> {
+        self.extra_columns = extra_columns.to_vec();
         Ok(())
     }
 

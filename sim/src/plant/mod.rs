@@ -6,6 +6,7 @@ pub mod kinematic;
 
 use crate::config::{Command, Configuration};
 use crate::control::Controller;
+use crate::run::columns::TraceColumn;
 use crate::run::report::DynamicReport;
 use crate::run::visual::{BodyPose, BodyVisual, ContactVisual, ShaftVisual};
 use crate::SimError;
@@ -25,8 +26,8 @@ pub trait Plant {
     /// controller for a command inside the step; it returns the command applied at the start.
     fn step(&mut self, dt: f64, controller: &dyn Controller) -> Result<Command, SimError>;
 
-    /// Names of plant-specific trace columns (after `t, θ…, φ, u1, u2`).
-    fn trace_columns(&self) -> Vec<String> {
+    /// Plant-specific trace columns (after `t, θ…, φ, u1, u2`).
+    fn trace_columns(&self) -> Vec<TraceColumn> {
         Vec::new()
     }
 

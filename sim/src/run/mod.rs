@@ -2,6 +2,7 @@
 //! duration or the controller's planned horizon. It knows nothing of files or viewers: those are
 //! [`Observer`]s supplied by the caller.
 
+pub mod columns;
 pub mod metrics;
 pub mod report;
 pub mod visual;
@@ -10,6 +11,7 @@ use crate::config::{Command, Configuration};
 use crate::control::Controller;
 use crate::plant::Plant;
 use crate::SimError;
+use columns::TraceColumn;
 use std::time::Instant;
 
 /// One reported instant of a run.
@@ -33,8 +35,8 @@ pub struct Frame<'a> {
 
 /// Something that watches a run: a trace writer, metrics, a viewer.
 pub trait Observer {
-    /// Called once before the run with the names of the plant's extra columns.
-    fn start(&mut self, _extra_columns: &[String]) -> Result<(), String> {
+    /// Called once before the run with the plant's extra columns.
+    fn start(&mut self, _extra_columns: &[TraceColumn]) -> Result<(), String> {
         Ok(())
     }
 

@@ -17,6 +17,7 @@ use super::visuals::{contact_list, shafts};
 use crate::config::{Command, Configuration};
 use crate::control::Controller;
 use crate::plant::Plant;
+use crate::run::columns::{ColumnKind, TraceColumn};
 use crate::run::report::DynamicReport;
 use crate::run::visual::{BodyPose, BodyVisual, ContactVisual, ShaftVisual};
 use crate::SimError;
@@ -186,16 +187,29 @@ impl Plant for GearPlant {
 
     /// Per gear and contact: normal force [N] and slip speed [m/s]; then the two motor
     /// torques [N·m].
-    fn trace_columns(&self) -> Vec<String> {
+    fn trace_columns(&self) -> Vec<TraceColumn> {
         let mut v = Vec::new();
-        for g in 0..self.model.gear_count() {
-            for c in CONTACT_NAMES {
-                v.push(format!("g{}_{c}_normal_n", g + 1));
-                v.push(format!("g{}_{c}_slip_mps", g + 1));
+        for gear in 0..self.model.gear_count() {
+            for (contact, c) in CONTACT_NAMES.iter().enumerate() {
+                v.push(TraceColumn {
+                    name: format!("g{}_{c}_normal_n", gear + 1),
+                    unit: "N",
+                    kind: ColumnKind::NormalForce { gear, contact },
+                });
+                v.push(TraceColumn {
+                    name: format!("g{}_{c}_slip_mps", gear + 1),
+                    unit: "m/s",
+                    kind: ColumnKind::SlipSpeed { gear, contact },
+                });
             }
         }
-        v.push("motor1_torque_nm".into());
-        v.push("motor2_torque_nm".into());
+        for motor in 0..2 {
+            v.push(TraceColumn {
+                name: format!("motor{}_torque_nm", motor + 1),
+                unit: "N·m",
+                kind: ColumnKind::MotorTorque { motor },
+            });
+        }
         v
     }
 
