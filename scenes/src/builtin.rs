@@ -141,7 +141,7 @@ mod tests {
         for (name, _) in BUILTIN {
             let s = load(name).unwrap_or_else(|e| panic!("{e}"));
             assert!(!s.description.is_empty());
-            s.build_controller().unwrap();
+            s.controller().unwrap();
         }
     }
 

@@ -21,7 +21,7 @@ pub fn exercise(data: &[u8]) -> Result<(), String> {
             if !(scene.dt_s.is_finite() && scene.dt_s > 0.0) {
                 return Err(format!("accepted dt_s = {}", scene.dt_s));
             }
-            let d = &scene.dynamic;
+            let d = &scene.model.params;
             // dt_s is validated to (0, 1e-3); the implicit step to at most the control period.
             let exact_ok = d.dt_s.is_finite() && d.dt_s > 0.0 && d.dt_s < 1e-3;
             let implicit_ok = d.implicit_dt_s.is_finite()
@@ -41,7 +41,7 @@ pub fn exercise(data: &[u8]) -> Result<(), String> {
                     return Err(format!("accepted duration {s}"));
                 }
             }
-            let _ = scene.build_controller();
+            let _ = scene.controller();
             Ok(())
         }
         Err(e) => {

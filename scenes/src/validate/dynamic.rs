@@ -1,6 +1,8 @@
-//! Validation of the `[dynamic]` and `[rig]` tables into the dynamic plant's parameters.
+//! The `[dynamic]` and `[rig]` tables: the dynamic plant's parameters, validated and compiled
+//! into its model (whose allowable normal force bounds the preload).
 
-use crate::scene::{ArmSetup, Validator};
+use super::Validator;
+use crate::scene::ArmSetup;
 use crate::schema::{DynamicSpec, RigSpec};
 use crate::SceneError;
 use nhsim_contact::{Material, RimProfile};
@@ -8,14 +10,14 @@ use nhsim_sim::plant::dynamic::params::{DynamicParams, Integrator, LinkParams, R
 use nhsim_sim::plant::dynamic::GearModel;
 use nhsim_sim::Configuration;
 
-/// The dynamic plant's parameters, its compiled model and the trace interval [s].
-pub(crate) fn validate(
+/// The dynamic plant's compiled model and the trace interval [s].
+pub(crate) fn dynamic(
     d: &DynamicSpec,
     rig: Option<&RigSpec>,
     arm: Option<&ArmSetup>,
     material: &Material,
     v: &Validator,
-) -> Result<(DynamicParams, GearModel, f64), SceneError> {
+) -> Result<(GearModel, f64), SceneError> {
     let f = |k: &str| format!("dynamic.{k}");
     let pos = |k: &str, x: Option<f64>, default: f64| -> Result<f64, SceneError> {
         let x = x.unwrap_or(default);
@@ -199,5 +201,5 @@ pub(crate) fn validate(
             ),
         ));
     }
-    Ok((p, model, trace))
+    Ok((model, trace))
 }

@@ -1,0 +1,214 @@
+//! What a scene runs, built in one place: the dynamic plant from the scene's compiled model (or
+//! the kinematic plant), the control law, the run's time step and length — and the run itself,
+//! summarised as `summary.json` holds it.
+
+use crate::schema::{ControllerSpec, PlantKind, ScalingMode};
+use crate::Scene;
+use nhsim_sim::control::polynomial::PolynomialSteering;
+use nhsim_sim::control::pseudolinear::{lqr_gains, Pseudolinear};
+use nhsim_sim::control::sordalen::{Sordalen, SordalenGains};
+use nhsim_sim::control::time_scaling::TimeScaling;
+use nhsim_sim::model::chained::ChainedForm;
+use nhsim_sim::plant::dynamic::{GearPlant, Integrator};
+use nhsim_sim::plant::kinematic::KinematicPlant;
+use nhsim_sim::run::metrics::{error_index_deg, RunMetrics, RunSummary};
+use nhsim_sim::run::{run, Observer, RunSpec};
+use nhsim_sim::{Configuration, ControlError, Controller, Plant};
+use thiserror::Error;
+
+/// Why a scene could not be run.
+#[derive(Debug, Error)]
+pub enum RunError {
+    /// The scene cannot be run as asked (a rig on the kinematic plant, a law that cannot be
+    /// planned from its start): bad input.
+    #[error("{0}")]
+    Input(String),
+    /// The simulation stopped with an error (unstable, the controller failed).
+    #[error("{0}")]
+    Sim(String),
+}
+
+/// A run ready to go: plant, controller and time stepping.
+pub struct Run {
+    /// The plant, at the scene's initial state.
+    pub plant: Box<dyn Plant + Send>,
+    /// The control law (the rig's drive for a rig scene).
+    pub controller: Box<dyn Controller + Send>,
+    /// Time step and length.
+    pub spec: RunSpec,
+    /// The target configuration (the rig: its fixed α).
+    pub target: Configuration,
+}
+
+impl Scene {
+    /// Switches the dynamic plant's integrator (`--exact` chooses the reference).
+    pub fn set_integrator(&mut self, integrator: Integrator) {
+        self.model.set_integrator(integrator);
+    }
+
+    /// The configuration the scene starts from (the rig: α, with φ = 0).
+    pub fn initial(&self) -> Configuration {
+        match &self.arm {
+            Some(a) => a.initial,
+            None => self.rig_configuration(),
+        }
+    }
+
+    /// The configuration the scene steers to (the rig: its fixed α).
+    pub fn target(&self) -> Configuration {
+        match &self.arm {
+            Some(a) => a.target,
+            None => self.rig_configuration(),
+        }
+    }
+
+    fn rig_configuration(&self) -> Configuration {
+        let alpha = self.model.params.rig.map_or(0.0, |r| r.alpha_rad);
+        Configuration::new(&[alpha], 0.0)
+    }
+
+    /// The time step `plant` runs at [s].
+    pub fn step_s(&self, plant: PlantKind) -> f64 {
+        match plant {
+            PlantKind::Kinematic => self.dt_s,
+            PlantKind::Dynamic => self.model.step_s(),
+        }
+    }
+
+    /// Builds the run on `plant`.
+    pub fn build(&self, plant: PlantKind) -> Result<Run, RunError> {
+        let input = |e: String| RunError::Input(format!("{}: {e}", self.file));
+        let controller = self
+            .controller()
+            .map_err(|e| input(format!("controller: {e}")))?;
+        let plant_box: Box<dyn Plant + Send> = match plant {
+            PlantKind::Kinematic => {
+                let arm = self
+                    .arm
+                    .as_ref()
+                    .ok_or_else(|| input("a [rig] scene runs on the dynamic plant only".into()))?;
+                Box::new(KinematicPlant::new(arm.gears, arm.initial))
+            }
+            PlantKind::Dynamic => Box::new(GearPlant::new(self.model.clone())),
+        };
+        Ok(Run {
+            plant: plant_box,
+            controller,
+            spec: RunSpec {
+                dt: self.step_s(plant),
+                duration: self.duration_s,
+            },
+            target: self.target(),
+        })
+    }
+
+    /// Runs the scene on `plant`, reporting to `observers`, and summarises it.
+    pub fn simulate(
+        &self,
+        plant: PlantKind,
+        observers: &mut [&mut dyn Observer],
+    ) -> Result<RunSummary, RunError> {
+        let Run {
+            plant: mut model,
+            mut controller,
+            spec,
+            target,
+        } = self.build(plant)?;
+        let mut metrics = RunMetrics::default();
+        let outcome = {
+            let mut all: Vec<&mut dyn Observer> = Vec::with_capacity(observers.len() + 1);
+            all.push(&mut metrics);
+            for o in observers.iter_mut() {
+                all.push(&mut **o);
+            }
+            run(model.as_mut(), controller.as_mut(), spec, &mut all)
+        }
+        .map_err(|e| RunError::Sim(format!("{}: {e}", self.name)))?;
+        let last = metrics
+            .last
+            .ok_or_else(|| RunError::Sim(format!("{}: the run reported no frame", self.name)))?;
+        let deg = |v: &[f64]| v.iter().map(|x| x.to_degrees()).collect::<Vec<_>>();
+        Ok(RunSummary {
+            scene: self.name.clone(),
+            plant: plant.name().into(),
+            controller: controller.name().into(),
+            joints: last.joints(),
+            duration_s: outcome.duration_s,
+            steps: outcome.steps,
+            dt_s: spec.dt,
+            final_theta_deg: deg(last.theta()),
+            target_theta_deg: deg(target.theta()),
+            final_phi_rad: last.phi,
+            target_phi_rad: target.phi,
+            error_index_deg: error_index_deg(last.theta(), target.theta()),
+            max_abs_u1: metrics.max_abs_u1,
+            max_abs_u2: metrics.max_abs_u2,
+            max_abs_theta_deg: deg(&metrics.max_abs_theta),
+            time_scale_factor: controller.time_scale_factor(),
+            wall_s: outcome.wall_s,
+            real_time_factor: outcome.duration_s / outcome.wall_s.max(1e-12),
+            dynamic: model.dynamic_report(),
+        })
+    }
+
+    /// Builds the scene's control law (the rig's drive for a rig scene).
+    pub fn controller(&self) -> Result<Box<dyn Controller + Send>, ControlError> {
+        let Some(arm) = &self.arm else {
+            let r = self
+                .model
+                .params
+                .rig
+                .expect("a scene without an arm is a rig");
+            return Ok(Box::new(nhsim_sim::control::rig_drive::RigDrive {
+                input_speed_radps: r.input_speed_radps,
+                ramp_s: r.ramp_s,
+                duration_s: self.duration_s.unwrap_or(0.0),
+            }));
+        };
+        let form = ChainedForm::new(arm.gears);
+        Ok(match &arm.controller {
+            ControllerSpec::Polynomial(p) => {
+                let scaling = p.time_scaling.as_ref().map(|t| match t.mode {
+                    ScalingMode::Uniform => TimeScaling::Uniform {
+                        u1_max: t.u1_max_radps,
+                    },
+                    ScalingMode::Saturating => TimeScaling::Saturating {
+                        u1_max: t.u1_max_radps,
+                    },
+                });
+                Box::new(PolynomialSteering::new(
+                    form,
+                    arm.target,
+                    p.duration_s,
+                    scaling,
+                )?)
+            }
+            ControllerSpec::Sordalen(p) => Box::new(Sordalen::new(
+                form,
+                &arm.target,
+                SordalenGains {
+                    lambda: p.lambda.clone(),
+                    kappa: p.kappa,
+                    gamma_max: p.gamma_max,
+                    period_s: p.period_s,
+                },
+            )?),
+            ControllerSpec::Pseudolinear(p) => {
+                let gains = match (&p.gains, &p.lqr) {
+                    (Some(g), _) => g.clone(),
+                    (None, Some(l)) => {
+                        let q = nalgebra::DMatrix::from_diagonal(&nalgebra::DVector::from_vec(
+                            l.q_diag.clone(),
+                        ));
+                        lqr_gains(arm.gears.dim(), p.a0_radps, &q, l.r)
+                            .map_err(|e| ControlError::Plan(e.to_string()))?
+                    }
+                    (None, None) => {
+                        return Err(ControlError::Plan("needs `gains` or `lqr`".into()))
+                    }
+                };
+                Box::new(Pseudolinear::new(form, &arm.target, p.a0_radps, &gains)?)
+            }
+        })
+    }
+}

@@ -1,0 +1,162 @@
+//! The manipulator, its target and its control law: the gear constants (or the gear train of
+//! (11)), the angles inside the chained-form chart, and each law's parameters.
+
+use super::Validator;
+use crate::error::SceneError;
+use crate::scene::ArmSetup;
+use crate::schema::{ControllerSpec, ManipulatorSpec, TargetSpec};
+use nhsim_sim::model::kinematics::{GearConstants, GearTrain};
+use nhsim_sim::{Configuration, MAX_JOINTS, MIN_JOINTS};
+
+/// The arm of a scene, validated.
+pub(crate) fn arm(
+    m: &ManipulatorSpec,
+    target_spec: &TargetSpec,
+    controller: &ControllerSpec,
+    v: &Validator,
+) -> Result<ArmSetup, SceneError> {
+    let joints_allowed = format!("{MIN_JOINTS}..={MAX_JOINTS} joints (n = 3..8)");
+    let (gears, gear_train) = match (&m.k, &m.gear_train) {
+        (Some(_), Some(_)) => {
+            return Err(v.err(
+                "manipulator.gear_train",
+                "give either `k` or `gear_train`, not both",
+            ))
+        }
+        (None, None) => {
+            return Err(v.err(
+                "manipulator",
+                "needs the gear constants `k` or a `gear_train` table",
+            ))
+        }
+        (Some(k), None) => {
+            if !(MIN_JOINTS..=MAX_JOINTS).contains(&k.len()) {
+                return Err(v.err(
+                    "manipulator.k",
+                    format!(
+                        "{} values means {} joints; allowed {joints_allowed}",
+                        k.len(),
+                        k.len()
+                    ),
+                ));
+            }
+            for (i, &x) in k.iter().enumerate() {
+                v.positive(&format!("manipulator.k[{i}]"), x)?;
+            }
+            (GearConstants::new(k).expect("validated"), None)
+        }
+        (None, Some(g)) => {
+            let j = g.r_in_m.len();
+            if !(MIN_JOINTS..=MAX_JOINTS).contains(&j) {
+                return Err(v.err(
+                    "manipulator.gear_train.r_in_m",
+                    format!("{j} gears means {j} joints; allowed {joints_allowed}"),
+                ));
+            }
+            let p = "manipulator.gear_train";
+            for (f, vals, len) in [
+                ("r_in_m", &g.r_in_m, j),
+                ("r_out_m", &g.r_out_m, j),
+                ("eta1", &g.eta1, j - 1),
+                ("eta2", &g.eta2, j - 1),
+            ] {
+                v.list(&format!("{p}.{f}"), vals, len, "see (11)")?;
+                for (i, &x) in vals.iter().enumerate() {
+                    v.positive(&format!("{p}.{f}[{i}]"), x)?;
+                }
+            }
+            let train = GearTrain {
+                r_in_m: g.r_in_m.clone(),
+                r_out_m: g.r_out_m.clone(),
+                eta1: g.eta1.clone(),
+                eta2: g.eta2.clone(),
+            };
+            let k = train
+                .gear_constants()
+                .map_err(|e| v.err("manipulator.gear_train", e.to_string()))?;
+            (k, Some(train))
+        }
+    };
+    let joints = gears.joints();
+    v.angles_deg("manipulator.theta0_deg", &m.theta0_deg, joints)?;
+    v.range("manipulator.phi0_rad", m.phi0_rad, -1e6, 1e6, true)?;
+    v.angles_deg("target.theta_deg", &target_spec.theta_deg, joints)?;
+    v.range("target.phi_rad", target_spec.phi_rad, -1e6, 1e6, true)?;
+    let rad = |d: &[f64]| d.iter().map(|x| x.to_radians()).collect::<Vec<_>>();
+    let initial = Configuration::new(&rad(&m.theta0_deg), m.phi0_rad);
+    let target = Configuration::new(&rad(&target_spec.theta_deg), target_spec.phi_rad);
+
+    let n = joints + 1;
+    match controller {
+        ControllerSpec::Polynomial(p) => {
+            let f = "controller.polynomial";
+            v.range(&format!("{f}.duration_s"), p.duration_s, 0.0, 1e7, false)?;
+            if target_spec.phi_rad == m.phi0_rad {
+                return Err(v.err(
+                    "target.phi_rad",
+                    "must differ from manipulator.phi0_rad: b₀ = 0 makes M of (34) singular",
+                ));
+            }
+            if let Some(ts) = &p.time_scaling {
+                v.positive(&format!("{f}.time_scaling.u1_max_radps"), ts.u1_max_radps)?;
+            }
+        }
+        ControllerSpec::Sordalen(p) => {
+            let f = "controller.sordalen";
+            v.positive(&format!("{f}.period_s"), p.period_s)?;
+            v.list(&format!("{f}.lambda"), &p.lambda, n - 1, "λ₂…λₙ")?;
+            for (i, &x) in p.lambda.iter().enumerate() {
+                v.positive(&format!("{f}.lambda[{i}]"), x)?;
+            }
+            v.positive(&format!("{f}.kappa"), p.kappa)?;
+            v.positive(&format!("{f}.gamma_max"), p.gamma_max)?;
+        }
+        ControllerSpec::Pseudolinear(p) => {
+            let f = "controller.pseudolinear";
+            v.range(&format!("{f}.a0_radps"), p.a0_radps, -1e3, 1e3, true)?;
+            let dphi = target_spec.phi_rad - m.phi0_rad;
+            if p.a0_radps == 0.0 || dphi * p.a0_radps <= 0.0 {
+                return Err(v.err(
+                    &format!("{f}.a0_radps"),
+                    format!(
+                        "must be nonzero with the sign of φd − φ(0) = {dphi} rad, so that z₁ reaches φd in finite time"
+                    ),
+                ));
+            }
+            match (&p.gains, &p.lqr) {
+                (Some(_), Some(_)) => {
+                    return Err(v.err(
+                        &format!("{f}.lqr"),
+                        "give either `gains` or `lqr`, not both",
+                    ))
+                }
+                (None, None) => return Err(v.err(f, "needs `gains` or `lqr = { q_diag, r }`")),
+                (Some(g), None) => {
+                    v.list(&format!("{f}.gains"), g, n - 1, "g₁…g_{n−1}")?;
+                    for (i, &x) in g.iter().enumerate() {
+                        v.range(&format!("{f}.gains[{i}]"), x, -1e9, 1e9, true)?;
+                    }
+                }
+                (None, Some(l)) => {
+                    v.list(
+                        &format!("{f}.lqr.q_diag"),
+                        &l.q_diag,
+                        n - 1,
+                        "diagonal of Q",
+                    )?;
+                    for (i, &x) in l.q_diag.iter().enumerate() {
+                        v.range(&format!("{f}.lqr.q_diag[{i}]"), x, 0.0, 1e12, true)?;
+                    }
+                    v.positive(&format!("{f}.lqr.r"), l.r)?;
+                }
+            }
+        }
+    }
+    Ok(ArmSetup {
+        gears,
+        gear_train,
+        initial,
+        target,
+        controller: controller.clone(),
+    })
+}

@@ -1,0 +1,55 @@
+//! The `[expect]` table: which summary metrics `nhsim check` judges, and how.
+
+use super::Validator;
+use crate::error::SceneError;
+use crate::scene::{Check, Expectation};
+use crate::schema::ExpectSpec;
+use nhsim_sim::run::metrics::RunSummary;
+use std::collections::BTreeMap;
+
+/// The checks of an `[expect]` table.
+pub(crate) fn expectations(
+    raw: &BTreeMap<String, ExpectSpec>,
+    v: &Validator,
+) -> Result<Vec<Expectation>, SceneError> {
+    let mut expect = Vec::new();
+    for (metric, e) in raw {
+        let f = format!("expect.{metric}");
+        let base = metric.split(['[', '.']).next().unwrap_or("");
+        if !RunSummary::METRICS.contains(&base) {
+            return Err(v.err(
+                &f,
+                format!(
+                    "unknown metric `{metric}`; known: {}",
+                    RunSummary::METRICS.join(", ")
+                ),
+            ));
+        }
+        let check = match (e.value, e.tol, e.max, e.min) {
+            (Some(value), Some(tol), None, None) => {
+                v.range(&format!("{f}.value"), value, f64::MIN, f64::MAX, true)?;
+                v.range(&format!("{f}.tol"), tol, 0.0, f64::MAX, true)?;
+                Check::Near { value, tol }
+            }
+            (None, None, Some(b), None) => {
+                v.range(&format!("{f}.max"), b, f64::MIN, f64::MAX, true)?;
+                Check::AtMost(b)
+            }
+            (None, None, None, Some(b)) => {
+                v.range(&format!("{f}.min"), b, f64::MIN, f64::MAX, true)?;
+                Check::AtLeast(b)
+            }
+            _ => {
+                return Err(v.err(
+                    &f,
+                    "must be `{ value = …, tol = … }`, `{ max = … }` or `{ min = … }`",
+                ))
+            }
+        };
+        expect.push(Expectation {
+            metric: metric.clone(),
+            check,
+        });
+    }
+    Ok(expect)
+}

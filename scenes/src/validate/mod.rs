@@ -1,0 +1,211 @@
+//! Validation of a parsed scene file into a runnable [`Scene`]: field by field, each rejection a
+//! [`SceneError`] located at the offending field with the allowed range. One file per part:
+//! [`arm`] (the manipulator, target and control law), [`dynamic`] (the dynamic plant and the
+//! rig, which it compiles into the model), [`expect`] (the `[expect]` checks).
+
+mod arm;
+mod dynamic;
+mod expect;
+
+use crate::error::SceneError;
+use crate::locate::{line_col, SourceMap};
+use crate::scene::Scene;
+use crate::schema::{PlantKind, SceneFile};
+
+/// Checks fields of one scene source and locates what it rejects.
+pub(crate) struct Validator<'a> {
+    file: &'a str,
+    src: &'a str,
+    map: SourceMap<'a>,
+}
+
+impl<'a> Validator<'a> {
+    /// A validator of `src`, read from `file`.
+    pub(crate) fn new(file: &'a str, src: &'a str) -> Self {
+        Self {
+            file,
+            src,
+            map: SourceMap::new(src),
+        }
+    }
+
+    /// The field of the innermost value containing `span` (for the parser's errors).
+    pub(crate) fn path_at(&self, span: &std::ops::Range<usize>) -> String {
+        self.map.path_at(span)
+    }
+
+    /// An error at `field` (or, when the field is absent, at the table it belongs in).
+    pub(crate) fn err(&self, field: &str, message: impl Into<String>) -> SceneError {
+        let (line, column) = self
+            .map
+            .span_of(field)
+            .map_or((1, 1), |s| line_col(self.src, s.start));
+        SceneError {
+            file: self.file.to_string(),
+            line,
+            column,
+            field: field.to_string(),
+            message: message.into(),
+        }
+    }
+
+    /// v finite and in (lo, hi) / [lo, hi] as `closed` says.
+    pub(crate) fn range(
+        &self,
+        field: &str,
+        v: f64,
+        lo: f64,
+        hi: f64,
+        closed: bool,
+    ) -> Result<(), SceneError> {
+        let ok = v.is_finite()
+            && if closed {
+                v >= lo && v <= hi
+            } else {
+                v > lo && v < hi
+            };
+        if ok {
+            return Ok(());
+        }
+        let (l, r) = if closed { ('[', ']') } else { ('(', ')') };
+        let fmt = |x: f64| {
+            if x.is_infinite() {
+                if x > 0.0 {
+                    "∞".to_string()
+                } else {
+                    "−∞".to_string()
+                }
+            } else {
+                format!("{x}")
+            }
+        };
+        Err(self.err(
+            field,
+            format!(
+                "{v} is outside the allowed range {l}{}, {}{r}",
+                fmt(lo),
+                fmt(hi)
+            ),
+        ))
+    }
+
+    pub(crate) fn positive(&self, field: &str, v: f64) -> Result<(), SceneError> {
+        self.range(field, v, 0.0, f64::INFINITY, false)
+    }
+
+    pub(crate) fn list(
+        &self,
+        field: &str,
+        v: &[f64],
+        len: usize,
+        what: &str,
+    ) -> Result<(), SceneError> {
+        if v.len() != len {
+            return Err(self.err(
+                field,
+                format!("needs {len} values ({what}), got {}", v.len()),
+            ));
+        }
+        Ok(())
+    }
+
+    pub(crate) fn angles_deg(
+        &self,
+        field: &str,
+        v: &[f64],
+        joints: usize,
+    ) -> Result<(), SceneError> {
+        self.list(field, v, joints, "one per joint")?;
+        for (i, &a) in v.iter().enumerate() {
+            // The chained-form chart of Corollary 1, which all three laws use.
+            self.range(&format!("{field}[{i}]"), a, -90.0, 90.0, false)
+                .map_err(|mut e| {
+                    e.message += " (the chained-form domain |θ| < 90° of Corollary 1)";
+                    e
+                })?;
+        }
+        Ok(())
+    }
+}
+
+/// The whole scene from its parsed file.
+pub(crate) fn scene(
+    name: &str,
+    file: &str,
+    raw: SceneFile,
+    v: &Validator,
+) -> Result<Scene, SceneError> {
+    let s = &raw.simulation;
+    v.range("simulation.dt_s", s.dt_s, 0.0, 0.1, false)
+        .map_err(|mut e| {
+            e.message += " s";
+            e
+        })?;
+    if let Some(d) = s.duration_s {
+        v.range("simulation.duration_s", d, 0.0, 1e7, false)?;
+        if d < s.dt_s {
+            return Err(v.err(
+                "simulation.duration_s",
+                format!("{d} s is shorter than one time step dt_s = {} s", s.dt_s),
+            ));
+        }
+    }
+    let arm = match (&raw.rig, &raw.manipulator, &raw.target, &raw.controller) {
+        (Some(_), None, None, None) => None,
+        (Some(_), _, _, _) => {
+            return Err(v.err(
+                "rig",
+                "a [rig] scene has no [manipulator], [target] or [controller]",
+            ))
+        }
+        (None, Some(m), Some(t), Some(c)) => Some(arm::arm(m, t, c, v)?),
+        (None, m, t, _) => {
+            let missing = if m.is_none() {
+                "manipulator"
+            } else if t.is_none() {
+                "target"
+            } else {
+                "controller"
+            };
+            return Err(v.err(
+                missing,
+                format!("missing table `[{missing}]` (needed unless the scene is a [rig])"),
+            ));
+        }
+    };
+    let material = raw
+        .material
+        .clone()
+        .unwrap_or_else(nhsim_contact::Material::suj2);
+    material.validate().map_err(|e| {
+        let nhsim_contact::material::MaterialError::Range { field, .. } = &e;
+        v.err(&format!("material.{field}"), e.to_string())
+    })?;
+    let (model, trace_interval_s) =
+        dynamic::dynamic(&raw.dynamic, raw.rig.as_ref(), arm.as_ref(), &material, v)?;
+    let plant = match (raw.rig.is_some(), s.plant) {
+        (true, Some(PlantKind::Kinematic)) => {
+            return Err(v.err(
+                "simulation.plant",
+                "a [rig] scene runs on the dynamic plant only (allowed: \"dynamic\")",
+            ))
+        }
+        (true, _) => PlantKind::Dynamic,
+        (false, p) => p.unwrap_or_default(),
+    };
+    let expect = expect::expectations(&raw.expect, v)?;
+
+    Ok(Scene {
+        name: name.into(),
+        file: file.into(),
+        description: raw.description,
+        arm,
+        dt_s: s.dt_s,
+        duration_s: raw.rig.as_ref().map(|r| r.duration_s).or(s.duration_s),
+        plant,
+        expect,
+        material,
+        model,
+        trace_interval_s,
+    })
+}

@@ -1,0 +1,244 @@
+//! `nhsim sweep` and `nhsim sweep-merge`: design studies run in parallel, one directory per
+//! study, every finished case on disk as soon as it finishes. The parts: [`case`] (one case's
+//! scene, run and record), [`progress`], [`results`] (table, recommendation, plot) and
+//! [`merge`].
+//!
+//! Layout of a study directory:
+//! - `sweep.json`: the [`Manifest`] (scene hash, axes, shard), checked by `--resume` and merge;
+//! - `cases/<id>/case.json`: the [`CaseRecord`] (written last: its presence means "done");
+//! - `cases/<id>/summary.json`: the full run summary of an `ok` case (as `nhsim run` writes);
+//! - `sweep.csv`, `recommendation.json`, `sweep.png`: built from the case records on disk.
+
+mod case;
+mod merge;
+mod progress;
+mod results;
+
+pub use merge::merge;
+
+use crate::cli::{PlantArg, SweepArgs};
+use crate::output::{write_atomic, Interrupt};
+use crate::Failure;
+use anyhow::{anyhow, Context};
+use case::{case_scene, run_case};
+use nhsim_scenes::read_source;
+use nhsim_scenes::schema::PlantKind;
+use nhsim_scenes::sweep::record::fnv1a_hex;
+use nhsim_scenes::sweep::{Axis, CaseRecord, Manifest, Plan, Shard};
+use progress::Progress;
+use rayon::prelude::*;
+use results::write_results;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+pub(super) fn input(e: impl std::fmt::Display) -> Failure {
+    Failure::Input(anyhow!("{e}"))
+}
+
+pub(super) fn read_json<T: serde::de::DeserializeOwned>(p: &Path) -> anyhow::Result<T> {
+    let s = std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+    serde_json::from_str(&s).with_context(|| format!("{} is not a valid record", p.display()))
+}
+
+pub(super) fn write_json<T: serde::Serialize>(p: &Path, v: &T) -> anyhow::Result<()> {
+    let s = serde_json::to_string_pretty(v).expect("records serialise");
+    write_atomic(p, s.as_bytes())
+}
+
+/// The finished record of case `index` in `dir`, if there is one for this plan.
+pub(super) fn finished(dir: &Path, plan: &Plan, index: usize) -> Option<CaseRecord> {
+    let p = dir
+        .join("cases")
+        .join(plan.case_id(index))
+        .join("case.json");
+    let r: CaseRecord = read_json(&p).ok()?;
+    (r.index == index && r.values == plan.values(index)).then_some(r)
+}
+
+/// Runs the study.
+pub fn main(a: SweepArgs) -> Result<(), Failure> {
+    let src = read_source(&a.scene).map_err(input)?;
+    let axes = a
+        .set
+        .iter()
+        .map(|s| Axis::parse(s))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(input)?;
+    let plan = Plan::new(axes).map_err(input)?;
+    // A path the scene cannot take (no [rig] table, list index out of range) fails the same
+    // way for every case: find it before anything runs.
+    plan.apply(&src.text, 0)
+        .map_err(|e| input(format!("{}: {e}", src.file)))?;
+    let shard = match &a.shard {
+        Some(s) => Shard::parse(s).map_err(input)?,
+        None => Shard::ALL,
+    };
+    if !(a.max_slip_fraction.is_finite() && (0.0..=1.0).contains(&a.max_slip_fraction)) {
+        return Err(input(format!(
+            "--max-slip-fraction: {} is outside the allowed range [0, 1]",
+            a.max_slip_fraction
+        )));
+    }
+    if !(a.log_rate.is_finite() && a.log_rate > 0.0) {
+        return Err(input(format!(
+            "--log-rate: {} must be > 0 (allowed (0, ∞)) [Hz]",
+            a.log_rate
+        )));
+    }
+    let jobs = match a.jobs {
+        Some(0) => return Err(input("--jobs: 0 is not allowed (allowed 1…)")),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let plant_override = a.plant.map(|p| match p {
+        PlantArg::Kinematic => PlantKind::Kinematic,
+        PlantArg::Dynamic => PlantKind::Dynamic,
+    });
+    let out = a.out.clone().unwrap_or_else(|| {
+        let stem = src.name.trim_end_matches(".toml").replace(['\\', ':'], "_");
+        PathBuf::from("out")
+            .join("sweep")
+            .join(stem.trim_start_matches(['/', '.']))
+    });
+
+    // Validate every case of this shard now: a study whose cases are all invalid does not run.
+    let mine: Vec<usize> = (0..plan.len()).filter(|&i| shard.contains(i)).collect();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| Failure::Sim(anyhow!("cannot start {jobs} worker threads: {e}")))?;
+    let invalid: Vec<(usize, String)> = pool.install(|| {
+        mine.par_iter()
+            .filter_map(|&i| case_scene(&src, &plan, i).err().map(|e| (i, e)))
+            .collect()
+    });
+    if !mine.is_empty() && invalid.len() == mine.len() {
+        return Err(input(format!(
+            "every case is invalid, so nothing would run; case {}: {}",
+            plan.case_id(invalid[0].0),
+            invalid[0].1
+        )));
+    }
+    if !invalid.is_empty() {
+        eprintln!(
+            "warning: {} of {} cases are invalid and are recorded as such; first, case {}: {}",
+            invalid.len(),
+            mine.len(),
+            plan.case_id(invalid[0].0),
+            invalid[0].1
+        );
+    }
+    let plant_name = format!(
+        "{}{}",
+        plant_override.map(|p| p.name()).unwrap_or("scene"),
+        if a.exact { " (exact)" } else { "" }
+    );
+    let manifest = Manifest {
+        scene: src.name.clone(),
+        scene_hash: fnv1a_hex(src.text.as_bytes()),
+        plant: plant_name,
+        plan: plan.clone(),
+        cases: plan.len(),
+        shard,
+        max_slip_fraction: a.max_slip_fraction,
+    };
+    std::fs::create_dir_all(out.join("cases"))
+        .with_context(|| format!("cannot create output directory {}", out.display()))
+        .map_err(Failure::Input)?;
+    let mpath = out.join("sweep.json");
+    if mpath.exists() {
+        let old: Manifest = read_json(&mpath).map_err(Failure::Input)?;
+        if !old.same_study(&manifest) {
+            return Err(input(format!(
+                "{} holds a different study ({} with {}); use another --out or remove it",
+                out.display(),
+                old.scene,
+                old.plan
+                    .axes
+                    .iter()
+                    .map(|a| a.path.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
+    } else if a.resume {
+        eprintln!(
+            "note: --resume, but {} holds no study yet; running every case",
+            out.display()
+        );
+    }
+    write_json(&mpath, &manifest).map_err(Failure::Sim)?;
+
+    let todo: Vec<usize> = mine
+        .iter()
+        .copied()
+        .filter(|&i| !(a.resume && finished(&out, &plan, i).is_some()))
+        .collect();
+    let skipped = mine.len() - todo.len();
+    eprintln!(
+        "sweep {}: {} cases{} ({} axes), {} to run{}, {} jobs → {}",
+        src.name,
+        plan.len(),
+        if shard == Shard::ALL {
+            String::new()
+        } else {
+            format!(", shard {}/{} holds {}", shard.k, shard.n, mine.len())
+        },
+        plan.axes.len(),
+        todo.len(),
+        if skipped > 0 {
+            format!(" ({skipped} already done)")
+        } else {
+            String::new()
+        },
+        jobs,
+        out.display()
+    );
+
+    let interrupt = Interrupt::install();
+    let progress = Progress::new(todo.len());
+    let write_errors = Mutex::new(Vec::<String>::new());
+    pool.install(|| {
+        todo.par_iter().with_max_len(1).for_each(|&i| {
+            if interrupt.fired() {
+                return;
+            }
+            let started = Instant::now();
+            match run_case(&src, &plan, i, plant_override, &out, &a) {
+                Ok(Some(rec)) => {
+                    let dir = out.join("cases").join(&rec.id);
+                    if let Err(e) = write_json(&dir.join("case.json"), &rec) {
+                        write_errors.lock().expect("lock").push(format!("{e:#}"));
+                    }
+                    progress.done(&plan, &rec, started.elapsed().as_secs_f64());
+                }
+                Ok(None) => {} // interrupted: not recorded, --resume runs it again
+                Err(e) => write_errors.lock().expect("lock").push(format!("{e:#}")),
+            }
+        })
+    });
+    progress.finish();
+    let errs = write_errors.into_inner().expect("lock");
+    if let Some(e) = errs.first() {
+        return Err(Failure::Sim(anyhow!("could not write a case's files: {e}")));
+    }
+    if interrupt.fired() {
+        let done = mine
+            .iter()
+            .filter(|&&i| finished(&out, &plan, i).is_some())
+            .count();
+        eprintln!(
+            "interrupted: {done} of {} cases are finished and kept in {}; rerun with --resume to run the rest",
+            mine.len(),
+            out.join("cases").display()
+        );
+        std::process::exit(130);
+    }
+    let records: Vec<CaseRecord> = mine
+        .iter()
+        .filter_map(|&i| finished(&out, &plan, i))
+        .collect();
+    write_results(&out, &plan, &records, a.max_slip_fraction, !a.no_plot)?;
+    Ok(())
+}

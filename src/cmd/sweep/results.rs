@@ -1,0 +1,66 @@
+//! A study's results: the table, the recommendation and the plot, built from the case records on
+//! disk, and what is printed of them.
+
+use super::write_json;
+use crate::output::write_atomic;
+use crate::Failure;
+use anyhow::anyhow;
+use nhsim_scenes::sweep::{
+    recommend, table_csv, CaseRecord, Criteria, Plan, Recommendation, Status,
+};
+use std::path::Path;
+
+/// Writes sweep.csv, recommendation.json and sweep.png from `records`, and prints the outcome.
+pub(super) fn write_results(
+    out: &Path,
+    plan: &Plan,
+    records: &[CaseRecord],
+    max_slip_fraction: f64,
+    plot: bool,
+) -> Result<(), Failure> {
+    let csv = table_csv(plan, records);
+    write_atomic(&out.join("sweep.csv"), csv.as_bytes()).map_err(Failure::Sim)?;
+    let rec = recommend(plan, records, Criteria { max_slip_fraction });
+    write_json(&out.join("recommendation.json"), &rec).map_err(Failure::Sim)?;
+    let png = out.join("sweep.png");
+    let drew = if plot {
+        crate::plot::draw_sweep(&png, plan, records, &rec)
+            .map_err(|e| Failure::Sim(anyhow!("{e:#}")))?
+    } else {
+        false
+    };
+    print_outcome(records, &rec);
+    println!(
+        "wrote     {}, {}{}",
+        out.join("sweep.csv").display(),
+        out.join("recommendation.json").display(),
+        if drew {
+            format!(", {}", png.display())
+        } else {
+            String::new()
+        }
+    );
+    Ok(())
+}
+
+fn print_outcome(records: &[CaseRecord], rec: &Recommendation) {
+    let count = |s: Status| records.iter().filter(|r| r.status == s).count();
+    println!(
+        "cases     {} ok, {} invalid, {} failed",
+        count(Status::Ok),
+        count(Status::Invalid),
+        count(Status::Failed)
+    );
+    for r in records.iter().filter(|r| r.status != Status::Ok) {
+        println!(
+            "  case {} {}: {}",
+            r.id,
+            r.status.word(),
+            r.error.as_deref().unwrap_or("")
+        );
+    }
+    for g in &rec.groups {
+        println!("          {}", g.reason);
+    }
+    println!("{}", rec.summary);
+}
