@@ -33,8 +33,9 @@ pub fn exercise(data: &[u8]) -> Result<(), String> {
                     d.dt_s, d.implicit_dt_s, d.control_period_s, d.slip_substeps, d.exact_pgs_iterations
                 ));
             }
-            if !(d.gear.preload_n().is_finite() && d.gear.preload_n() > 0.0) {
-                return Err(format!("accepted preload {}", d.gear.preload_n()));
+            let preload = scene.model.preload_n;
+            if !(preload.is_finite() && preload > 0.0) {
+                return Err(format!("accepted preload {preload}"));
             }
             if let Some(s) = scene.duration_s {
                 if !(s.is_finite() && s > 0.0) {

@@ -109,7 +109,7 @@ fn apply_keeps_the_scene_text_and_swaps_preload_for_spacer() {
     assert!(!text.contains("preload_n"), "{text}");
     let s = crate::Scene::parse("t", "t.toml", &text).unwrap();
     assert!(
-        (s.model.preload_n() - 80.0).abs() < 1e-9,
+        (s.model.preload_n - 80.0).abs() < 1e-9,
         "k δ = 1e5 · 0.8e-3"
     );
     // [material] has no defaults: it starts from SUJ2.

@@ -6,7 +6,9 @@ use crate::scene::ArmSetup;
 use crate::schema::{DynamicSpec, RigSpec};
 use crate::SceneError;
 use nhsim_contact::{Material, RimProfile};
-use nhsim_sim::plant::dynamic::params::{DynamicParams, Integrator, LinkParams, RigParams};
+use nhsim_sim::plant::dynamic::params::{
+    DynamicParams, Integrator, LinkParams, Preload, RigParams,
+};
 use nhsim_sim::plant::dynamic::GearModel;
 use nhsim_sim::Configuration;
 
@@ -107,13 +109,13 @@ pub(crate) fn dynamic(
     };
     g.wheel_width_m = pos("wheel_width_m", d.wheel_width_m, 0.006)?;
     g.spring_stiffness_n_per_m = pos("spring_stiffness_n_per_m", d.spring_stiffness_n_per_m, 1e5)?;
-    g.spacer_m = match (d.preload_n, d.spacer_mm) {
+    g.preload = match (d.preload_n, d.spacer_mm) {
         (Some(_), Some(_)) => {
             return Err(v.err(&f("spacer_mm"), "give either preload_n or spacer_mm"))
         }
-        (Some(fp), None) => pos("preload_n", Some(fp), 50.0)? / g.spring_stiffness_n_per_m,
-        (None, Some(s)) => pos("spacer_mm", Some(s), 0.5)? * 1e-3,
-        (None, None) => 50.0 / g.spring_stiffness_n_per_m,
+        (Some(fp), None) => Preload::Force(pos("preload_n", Some(fp), 50.0)?),
+        (None, Some(s)) => Preload::Spacer(pos("spacer_mm", Some(s), 0.5)? * 1e-3),
+        (None, None) => Preload::Force(50.0),
     };
     p.contact.material = material.clone();
     p.contact.mu = nonneg("mu", d.mu, 0.1)?;
@@ -186,7 +188,7 @@ pub(crate) fn dynamic(
     };
     let model = GearModel::compile(&p, &x0).map_err(|e| v.err("dynamic", e.to_string()))?;
     let allowable = model.allowable_normal_force_n();
-    let preload = p.gear.preload_n();
+    let preload = model.preload_n;
     if preload > allowable && !d.allow_overload {
         let field = if d.spacer_mm.is_some() {
             "spacer_mm"

@@ -164,6 +164,8 @@ pub struct GearModel {
     pub masses: Masses,
     /// Every cantilever spring.
     pub spring: CantileverSpring,
+    /// The springs' preload F = k δ_spacer [N].
+    pub preload_n: f64,
     /// Every transmission shaft's law.
     pub shaft: TorsionalShaft,
     /// The shafts: OW₂ᵢ → joint i+1 and OW₁ᵢ → IW_{i+1} for every gear but the last.
@@ -255,10 +257,11 @@ impl GearModel {
         };
         let contact = ContactModel::compile(p);
         let masses = Self::masses(p);
+        let (spacer_m, preload) = p.gear.preload.resolve(p.gear.spring_stiffness_n_per_m);
         let spring = CantileverSpring {
             stiffness_n_per_m: p.gear.spring_stiffness_n_per_m,
             damping_n_s_per_m: p.gear.spring_damping_n_s_per_m,
-            spacer_m: p.gear.spacer_m,
+            spacer_m,
         };
         let chain = Self::chain(p, &masses);
         let mut pose0 = ChainPose::default();
@@ -267,7 +270,6 @@ impl GearModel {
         // Gears, each at the far end of its link: gear i+1 sits at joint i+1.
         let r_b = p.gear.ball_radius_m;
         let d = r_b + p.gear.wheel_radius_m;
-        let preload = p.gear.preload_n();
         let d_top = contact.hertz.patch(preload).delta; // IW and SW₁ carry the SW₁ spring force
         let d_eq = contact.hertz.patch(preload / 2f64.sqrt()).delta; // OW₁, OW₂: SW₂'s force/√2
         let d_sw2 = contact.hertz.patch(preload).delta;
@@ -359,6 +361,7 @@ impl GearModel {
             contact,
             masses,
             spring,
+            preload_n: preload,
             shaft: TorsionalShaft {
                 stiffness_n_m_per_rad: p.shaft.stiffness_n_m_per_rad,
                 damping_n_m_s_per_rad: p.shaft.damping_n_m_s_per_rad,
@@ -490,11 +493,6 @@ impl GearModel {
     /// The allowable normal force at the scene's safety factor [N].
     pub fn allowable_normal_force_n(&self) -> f64 {
         self.contact.allowable_n
-    }
-
-    /// Spring preload F = k δ_spacer [N].
-    pub fn preload_n(&self) -> f64 {
-        self.params.gear.preload_n()
     }
 
     /// The time step the integrator runs at [s].

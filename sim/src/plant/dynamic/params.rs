@@ -16,8 +16,8 @@ pub struct GearParams {
     pub wheel_width_m: f64,
     /// Stiffness of each cantilever spring [N/m].
     pub spring_stiffness_n_per_m: f64,
-    /// Spacer thickness δ [m]: preload F = k δ (Fig. 5).
-    pub spacer_m: f64,
+    /// The springs' preload, as the user set it: by force or by spacer (Fig. 5).
+    pub preload: Preload,
     /// Mass of the spring tip carrying a support wheel [kg].
     pub spring_tip_mass_kg: f64,
     /// Viscous damping of each spring [N·s/m].
@@ -36,15 +36,30 @@ impl GearParams {
             },
             wheel_width_m: 0.006,
             spring_stiffness_n_per_m: k,
-            spacer_m: preload_n / k,
+            preload: Preload::Force(preload_n),
             spring_tip_mass_kg: 0.004,
             spring_damping_n_s_per_m: 5.0,
         }
     }
+}
 
-    /// Spring preload F = k δ_spacer [N].
-    pub fn preload_n(&self) -> f64 {
-        self.spring_stiffness_n_per_m * self.spacer_m
+/// How a cantilever spring is preloaded: a spacer of thickness δ compresses it by δ, so its
+/// preload is F = k δ (Fig. 5). Either may be given; the model resolves the other once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Preload {
+    /// The preload force F [N].
+    Force(f64),
+    /// The spacer thickness δ [m].
+    Spacer(f64),
+}
+
+impl Preload {
+    /// (δ [m], F [N]) for a spring of stiffness k [N/m].
+    pub fn resolve(self, k: f64) -> (f64, f64) {
+        match self {
+            Preload::Force(f) => (f / k, f),
+            Preload::Spacer(d) => (d, k * d),
+        }
     }
 }
 

@@ -216,7 +216,7 @@ impl Recorder {
         let p = &model.params;
         let allowable_n = model.contact.allowable_n;
         let mut r = DynamicReport {
-            preload_n: model.preload_n(),
+            preload_n: model.preload_n,
             allowable_normal_force_n: allowable_n,
             safety_factor: p.safety_factor,
             min_shear_margin: f64::MAX,

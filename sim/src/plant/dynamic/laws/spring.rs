@@ -38,11 +38,6 @@ impl CantileverSpring {
     pub fn stiffness(&self) -> (f64, f64) {
         (self.stiffness_n_per_m, self.damping_n_s_per_m)
     }
-
-    /// The preload F(0, 0) = k δ_spacer [N].
-    pub fn preload_n(&self) -> f64 {
-        self.stiffness_n_per_m * self.spacer_m
-    }
 }
 
 #[cfg(test)]
@@ -76,7 +71,8 @@ mod tests {
 
     #[test]
     fn the_spacer_sets_the_preload() {
-        assert!((SPRING.preload_n() - 50.0).abs() < 1e-12);
-        assert_eq!(SPRING.force(0.0, 0.0), SPRING.preload_n());
+        // k δ = 1e5 N/m × 0.5 mm = 50 N at zero travel, and none once the tip has travelled δ.
+        assert!((SPRING.force(0.0, 0.0) - 50.0).abs() < 1e-12);
+        assert!(SPRING.force(SPRING.spacer_m, 0.0).abs() < 1e-12);
     }
 }
