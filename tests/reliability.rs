@@ -52,20 +52,28 @@ fn summary_without_wall(p: &Path) -> serde_json::Value {
 }
 
 /// The same scene twice: byte-identical trace, identical summary but for wall-clock time. On
-/// both integrators and on an arm with encoder noise (seeded).
+/// both plants, and with seeded encoder noise on a feedback law on the dynamic plant (Sørdalen's,
+/// 2 s), where the noise reaches every command: twice the same, and not the noise-free run.
 #[test]
 fn the_same_scene_gives_a_bit_identical_trace_and_summary() {
     let dir = tempfile::tempdir().unwrap();
+    let feedback = include_str!("../scenes/builtin/paper/sim3-k4.toml")
+        .replace("duration_s = 60.0", "duration_s = 2.0\nplant = \"dynamic\"");
+    let quiet = dir.path().join("quiet.toml");
+    std::fs::write(&quiet, &feedback).unwrap();
     let noisy = dir.path().join("noisy.toml");
     std::fs::write(
         &noisy,
-        include_str!("../scenes/builtin/gear/rig.toml").replace(
-            "preload_n = 50.0",
-            "preload_n = 50.0\nencoder_noise_rad = 1e-4\nencoder_resolution_rad = 1e-5",
-        ),
+        feedback + "\n[dynamic]\nencoder_noise_rad = 1e-4\nencoder_resolution_rad = 1e-5\n",
     )
     .unwrap();
-    for scene in ["gear/rig", "paper/sim1", noisy.to_str().unwrap()] {
+    let mut traces = Vec::new();
+    for scene in [
+        "gear/rig",
+        "paper/sim1",
+        quiet.to_str().unwrap(),
+        noisy.to_str().unwrap(),
+    ] {
         let (a, b) = (dir.path().join("a"), dir.path().join("b"));
         run(scene, &a);
         run(scene, &b);
@@ -80,7 +88,12 @@ fn the_same_scene_gives_a_bit_identical_trace_and_summary() {
             summary_without_wall(&b),
             "{scene}"
         );
+        traces.push(ta);
     }
+    assert!(
+        traces[2] != traces[3],
+        "the encoder noise never reached the controller"
+    );
 }
 
 #[test]

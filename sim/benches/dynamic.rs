@@ -22,7 +22,7 @@ fn steps(plant: &mut dyn Plant, ctrl: &mut dyn Controller, dt: f64) {
     let n = (SIM_S / dt).round() as usize;
     for _ in 0..n {
         let t = plant.time();
-        let y = plant.encoders();
+        let y = plant.measure();
         ctrl.sample(t, &y).unwrap();
         plant.step(dt, ctrl).unwrap();
     }

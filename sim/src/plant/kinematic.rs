@@ -52,7 +52,7 @@ impl Plant for KinematicPlant {
         self.t
     }
 
-    fn encoders(&self) -> Configuration {
+    fn configuration(&self) -> Configuration {
         self.x
     }
 

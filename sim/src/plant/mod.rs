@@ -19,8 +19,16 @@ pub trait Plant {
     /// Current simulated time [s].
     fn time(&self) -> f64;
 
-    /// What the encoders read now: θᵢ and φ [rad].
-    fn encoders(&self) -> Configuration;
+    /// The true configuration now: θᵢ and φ [rad] (what traces and metrics report).
+    fn configuration(&self) -> Configuration;
+
+    /// What the encoders read now: the one reading the controller gets, for its discrete part
+    /// ([`Controller::sample`]) and its commands alike. Ideal encoders read the configuration;
+    /// a sampled plant reads once per control period (with resolution and noise) and holds
+    /// that reading until the next.
+    fn measure(&mut self) -> Configuration {
+        self.configuration()
+    }
 
     /// Advances the plant by `dt` [s] under `controller`. The plant decides when to ask the
     /// controller for a command inside the step; it returns the command applied at the start.

@@ -73,7 +73,7 @@ pub fn run(
 ) -> Result<RunOutcome, SimError> {
     let start = Instant::now();
     let t0 = plant.time();
-    let y0 = plant.encoders();
+    let y0 = plant.measure();
     controller
         .sample(t0, &y0)
         .map_err(|source| SimError::Control { t: t0, source })?;
@@ -109,9 +109,10 @@ pub fn run(
     };
     for step in 0..steps {
         let t = plant.time();
-        let y = plant.encoders();
+        let y = plant.configuration();
+        let reading = plant.measure();
         controller
-            .sample(t, &y)
+            .sample(t, &reading)
             .map_err(|source| SimError::Control { t, source })?;
         let h = if step + 1 == steps {
             t_end - t
@@ -131,12 +132,13 @@ pub fn run(
         report(observers, frame)?;
     }
     let t = plant.time();
-    let y = plant.encoders();
+    let y = plant.configuration();
+    let reading = plant.measure();
     controller
-        .sample(t, &y)
+        .sample(t, &reading)
         .map_err(|source| SimError::Control { t, source })?;
     let u = controller
-        .command(t, &y)
+        .command(t, &reading)
         .map_err(|source| SimError::Control { t, source })?;
     let frame = Frame {
         step: steps,

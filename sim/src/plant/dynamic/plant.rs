@@ -145,14 +145,20 @@ impl Plant for GearPlant {
         self.state.t
     }
 
-    fn encoders(&self) -> Configuration {
+    /// θᵢ and φ = φ(0) + the last OW₁'s angle, as the encoders integrate them.
+    fn configuration(&self) -> Configuration {
         let last = self.state.gears.last().map_or(0.0, |g| g.wheels[OW1].angle);
         Configuration::new(&self.state.q, self.model.phi0 + last)
     }
 
+    fn measure(&mut self) -> Configuration {
+        let x = self.configuration();
+        self.sampler.measure(self.state.t, x)
+    }
+
     fn step(&mut self, dt: f64, ctrl: &dyn Controller) -> Result<Command, SimError> {
         let t = self.state.t;
-        let y = self.encoders();
+        let y = self.configuration();
         let motors = [&self.model.joint_motor, &self.model.wheel_motor];
         let sample = self.sampler.sample(t, y, ctrl, motors)?;
         if let Some(s) = &sample {

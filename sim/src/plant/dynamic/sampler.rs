@@ -1,6 +1,7 @@
-//! The controller as the real mechanism's electronics run it: sampled once per control period
-//! (zero-order hold between samples), through the encoders' resolution and seeded noise, with
-//! its commands clamped to the motors' speed limits.
+//! The controller as the real mechanism's electronics run it: the encoders read once per control
+//! period, through their resolution and seeded noise, and that one reading is what the controller
+//! gets until the next — for its discrete part and its command alike (zero-order hold); the
+//! commands are clamped to the motors' speed limits.
 
 use super::laws::VelocityServo;
 use super::params::EncoderParams;
@@ -17,12 +18,15 @@ pub struct Sample {
     pub clamped: [bool; 2],
 }
 
-/// The sampler's state: the next control instant, the held command and the noise generator.
+/// The sampler's state: the next control instant, the held reading and command, and the noise
+/// generator.
 #[derive(Debug, Clone)]
 pub struct Sampler {
     period_s: f64,
     encoders: EncoderParams,
     next_control: f64,
+    /// The reading of the latest control instant, and that instant [s].
+    reading: Option<(f64, Configuration)>,
     /// The last command, as the controller gave it.
     pub command: Command,
     rng: u64,
@@ -35,6 +39,7 @@ impl Sampler {
             period_s,
             encoders,
             next_control: 0.0,
+            reading: None,
             command: Command::default(),
             rng: encoders.seed ^ 0x9E37_79B9_7F4A_7C15,
         }
@@ -66,26 +71,48 @@ impl Sampler {
         y
     }
 
-    /// At a control instant (t at or past the next one), reads the encoders at the true
-    /// configuration `x`, asks the controller for a command and clamps it to the motors' speed
-    /// limits. `None` between control instants (the command is held).
-    pub fn sample(
-        &mut self,
-        t: f64,
-        mut x: Configuration,
-        ctrl: &dyn Controller,
-        motors: [&VelocityServo; 2],
-    ) -> Result<Option<Sample>, SimError> {
-        if t < self.next_control - 1e-12 {
-            return Ok(None);
+    /// Whether t is a control instant (at or past the next one).
+    fn due(&self, t: f64) -> bool {
+        t >= self.next_control - 1e-12
+    }
+
+    /// What the encoders read at time t of the true configuration `x`: at a control instant a
+    /// new reading (taken once per instant, however often it is asked for), in between the
+    /// reading of the latest instant.
+    pub fn measure(&mut self, t: f64, mut x: Configuration) -> Configuration {
+        if !self.due(t) {
+            return self.reading.map_or(x, |(_, y)| y);
+        }
+        if let Some((at, y)) = self.reading {
+            if at == self.next_control {
+                return y;
+            }
         }
         for i in 0..x.joints() {
             let v = self.read(x.theta()[i]);
             x.theta_mut()[i] = v;
         }
         x.phi = self.read(x.phi);
+        self.reading = Some((self.next_control, x));
+        x
+    }
+
+    /// At a control instant, asks the controller for a command on the encoders' reading of the
+    /// true configuration `x` ([`Self::measure`]) and clamps it to the motors' speed limits.
+    /// `None` between control instants (the command is held).
+    pub fn sample(
+        &mut self,
+        t: f64,
+        x: Configuration,
+        ctrl: &dyn Controller,
+        motors: [&VelocityServo; 2],
+    ) -> Result<Option<Sample>, SimError> {
+        if !self.due(t) {
+            return Ok(None);
+        }
+        let y = self.measure(t, x);
         self.command = ctrl
-            .command(t, &x)
+            .command(t, &y)
             .map_err(|source| SimError::Control { t, source })?;
         self.next_control += self.period_s;
         let (u1, c1) = motors[0].command(self.command.u1);
@@ -138,6 +165,39 @@ mod tests {
             }
         }
         assert_eq!(instants, 5, "20 steps of 0.25 ms are 5 control periods");
+    }
+
+    /// One reading per control instant: the controller's discrete part (through `measure`) and
+    /// its command get the same noisy value, and between instants the reading is held.
+    #[test]
+    fn the_controller_gets_one_reading_per_control_instant() {
+        let enc = EncoderParams {
+            noise_rad: 1e-3,
+            seed: 3,
+            ..Default::default()
+        };
+        let mut s = Sampler::new(1e-3, enc);
+        let x = Configuration::new(&[0.2, 0.0], 1.0);
+        let seen = s.measure(0.0, x);
+        assert_ne!(seen, x, "noise reaches the reading");
+        assert_eq!(
+            s.measure(0.0, x),
+            seen,
+            "asked twice at one instant: one reading"
+        );
+        s.sample(0.0, x, &Echo, [&SERVO, &SERVO]).unwrap().unwrap();
+        assert_eq!(
+            s.command.u1,
+            seen.theta()[0],
+            "the command saw the same reading"
+        );
+        let moved = Configuration::new(&[0.5, 0.0], 2.0);
+        assert_eq!(s.measure(5e-4, moved), seen, "held between instants");
+        assert_ne!(
+            s.measure(1e-3, moved),
+            seen,
+            "a new reading at the next instant"
+        );
     }
 
     #[test]
