@@ -38,13 +38,26 @@ fn json_rows_carry_the_documented_fields_and_closed_form_values() {
     let row = &rows[1];
     assert!((row["a_mm"].as_f64().unwrap() / (a * 1e3) - 1.0).abs() < 1e-9);
     assert!((row["p0_mpa"].as_f64().unwrap() / (p0 * 1e-6) - 1.0).abs() < 1e-9);
-    // τ_max ≈ 0.31 p₀ (+≈1 % for μ = 0.1), margin = strength/τ_max.
+    // τ_max: the frictionless circular maximum on the axis (Johnson eq. 3.45, ≈ 0.310 p₀ at
+    // ν = 0.3), raised by the sliding traction μp (Hamilton & Goodman: about 1 % at μ = 0.1;
+    // measured +0.77 %). The window excludes the frictionless value.
     let tau = row["tau_max_mpa"].as_f64().unwrap();
-    assert!((tau / (p0 * 1e-6) - 0.312).abs() < 0.004);
+    let (dry, _) = nhsim_contact::stress::circular_axis_max_shear(0.3);
+    let rise = tau / (p0 * 1e-6) / dry - 1.0;
+    assert!(
+        (0.004..0.012).contains(&rise),
+        "τ_max/p₀ rises {rise} over {dry}"
+    );
     assert!((row["margin"].as_f64().unwrap() - 700.0 / tau).abs() < 1e-9);
-    // The paper: "conservatively up to 120 N" — the limit at safety factor 1 is above that.
+    // τ_max ∝ F^{1/3}: the allowable force puts it at the 700 MPa strength, F = 100 N·(700/τ₁₀₀)³.
     let allow = v["allowable_force_n"].as_f64().unwrap();
-    assert!(allow > 120.0 && allow < 250.0, "allowable {allow} N");
+    let want = 100.0 * (700.0 / tau).powi(3);
+    assert!(
+        (allow / want - 1.0).abs() < 1e-9,
+        "allowable {allow} N vs {want} N"
+    );
+    // The paper: "conservatively up to 120 N" — the limit at safety factor 1 is above that.
+    assert!(allow > 120.0, "allowable {allow} N");
 }
 
 #[test]

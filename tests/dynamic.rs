@@ -88,9 +88,10 @@ fn preload_whose_shear_exceeds_the_strength_sets_shear_exceeded() {
     );
 }
 
-/// The reference integrator converges in dt: halving it moves the rig's ratio by < 1e-4.
+/// The reference integrator converges in dt: halving it moves the rig's ratio by less than
+/// 5e-6, 4 % of its error of 1.27e-4 (measured: 4.6e-7).
 #[test]
-fn halving_dt_changes_the_exact_rig_ratio_by_less_than_1e_4() {
+fn halving_dt_changes_the_exact_rig_ratio_by_less_than_4_percent_of_its_error() {
     let base = src("gear/rig").replace(
         "preload_n = 50.0",
         "preload_n = 50.0\nintegrator = \"exact\"",
@@ -106,7 +107,7 @@ fn halving_dt_changes_the_exact_rig_ratio_by_less_than_1e_4() {
         b.dynamic.unwrap().rig.unwrap().ratio,
     );
     eprintln!("exact ratio dt 1e-5: {ra}, dt 5e-6: {rb}");
-    assert!((ra - rb).abs() < 1e-4, "{ra} vs {rb}");
+    assert!((ra - rb).abs() < 5e-6, "{ra} vs {rb}");
 }
 
 /// The implicit integrator's steady states do not depend on dt: at α = 60° (spin at OW₁
@@ -177,8 +178,9 @@ fn experiment_a_on_the_dynamic_plant_matches_the_kinematic_plant_and_compliance_
         .zip(&kin.final_theta_deg)
         .enumerate()
     {
+        // Measured: 0.015°, 0.009°, 0.036° (the rolling creep of the gears over 42 s).
         assert!(
-            (a - b).abs() < 0.5,
+            (a - b).abs() < 0.1,
             "joint {}: dynamic {a}° vs kinematic {b}°",
             i + 1
         );
@@ -261,7 +263,8 @@ fn energy_growth_without_work_stops_the_run_naming_body_contact_and_time() {
 
 /// Both integrators report a motor's torque as the torque it applies to what it drives, so
 /// torque × speed is the power it delivers: positive while the input-wheel motor drives the rig
-/// against its load, and the same on both integrators to 5 %.
+/// against its load, and the same on both integrators to 1e-3 (measured through the trace:
+/// see the printout; the library test in `sim/tests/gear.rs` measures 4.8e-5 at this α).
 #[test]
 fn input_wheel_motor_power_is_positive_and_the_same_on_both_integrators() {
     let dir = tempfile::tempdir().unwrap();
@@ -287,7 +290,7 @@ fn input_wheel_motor_power_is_positive_and_the_same_on_both_integrators() {
     let (imp, exa) = (power(false), power(true));
     eprintln!("mean input-wheel motor power: implicit {imp:.4e} W, exact {exa:.4e} W");
     assert!(imp > 0.0 && exa > 0.0, "{imp} {exa}");
-    assert!((imp / exa - 1.0).abs() < 0.05, "{imp} vs {exa}");
+    assert!((imp / exa - 1.0).abs() < 1e-3, "{imp} vs {exa}");
 }
 
 /// Gross slip on the implicit integrator: proto4's gear-1 OW₂ slips grossly for 0.5 % of the

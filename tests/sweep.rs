@@ -345,6 +345,19 @@ fn bad_set_is_refused_before_any_case_runs() {
     );
 }
 
+/// Polls until `done` holds (at most 120 s).
+fn wait_for(what: &str, done: impl Fn() -> bool) {
+    let t0 = std::time::Instant::now();
+    while !done() && t0.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert!(done(), "{what} did not happen in 120 s");
+}
+
+/// Ctrl-C while case 1 runs: the finished case is kept, the study exits 130, and `--resume`
+/// runs only the rest, to the same table as a fresh run. Case 0 simulates 0.05 s, the others
+/// 20 s each (100 s in all), and the interrupt is sent once case 0 is on disk and case 1 has
+/// written trace rows, so it lands inside the study whatever the machine's speed.
 #[test]
 fn an_interrupted_study_resumes_where_it_stopped() {
     let dir = tempfile::tempdir().unwrap();
@@ -353,9 +366,10 @@ fn an_interrupted_study_resumes_where_it_stopped() {
         "sweep",
         "gear/rig-loaded",
         "--set",
-        "dynamic.preload_n=30:80:10",
+        "rig.duration_s=0.05,20,20,20,20,20",
         "--jobs",
         "1",
+        "--traces",
         "--no-plot",
     ];
     let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("nhsim"))
@@ -367,11 +381,10 @@ fn an_interrupted_study_resumes_where_it_stopped() {
         .spawn()
         .unwrap();
     let first = out.join("cases/0000/case.json");
-    let t0 = std::time::Instant::now();
-    while !first.exists() && t0.elapsed().as_secs() < 120 {
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-    assert!(first.exists(), "no case finished in 120 s");
+    let running = out.join("cases/0001/trace.csv");
+    wait_for("case 0 finishing and case 1 running", || {
+        first.exists() && std::fs::read_to_string(&running).is_ok_and(|t| t.lines().count() > 2)
+    });
     let ok = std::process::Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
@@ -381,7 +394,7 @@ fn an_interrupted_study_resumes_where_it_stopped() {
     let done: Vec<_> = (0..6)
         .filter(|i| out.join(format!("cases/{i:04}/case.json")).exists())
         .collect();
-    assert!(!done.is_empty() && done.len() < 6, "done: {done:?}");
+    assert!(done.first() == Some(&0) && done.len() < 6, "done: {done:?}");
     assert!(!out.join("sweep.csv").exists());
     let a = nhsim()
         .args(args)

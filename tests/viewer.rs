@@ -146,7 +146,23 @@ fn ctrl_c_keeps_a_readable_trace_and_recording() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_secs(2));
+    // Interrupt once the run is under way (trace rows on disk) — 0.1 s into its 42 s, so the
+    // interrupt lands inside the run whatever the machine's speed.
+    let trace_path = out.join("trace.csv");
+    let t0 = std::time::Instant::now();
+    let under_way = || {
+        std::fs::read_to_string(&trace_path).is_ok_and(|t| {
+            t.lines().nth(101).is_some_and(|l| {
+                l.split(',')
+                    .next()
+                    .is_some_and(|x| x.parse::<f64>().is_ok())
+            })
+        })
+    };
+    while !under_way() && t0.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert!(under_way(), "the run wrote no trace in 120 s");
     let ok = std::process::Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()

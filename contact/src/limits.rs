@@ -57,9 +57,26 @@ mod tests {
         let f = allowable_normal_force(&h, &s, 700e6, 1.2);
         let tau = s.tau_over_p0 * h.patch(f).p0;
         assert!((tau * 1.2 / 700e6 - 1.0).abs() < 1e-12);
-        // The paper's prototype: "conservatively up to 120 N". At safety factor 1 the limit is
-        // higher (≈ 190 N); 120 N corresponds to a safety factor of ≈ 1.17 on shear.
+        // Frictionless, in closed form: p₀ = c_p F^{1/3} with c_p = (6E*²/(π³R*²))^{1/3}
+        // (Johnson eq. 4.23) and τ_max/p₀ from the circular axis (eq. 3.45), so
+        // F = (strength/((τ/p₀) c_p))³. The searched maximum matches it to 1e-3 in τ, 3e-3 in F.
+        let r_star = 1.0 / (1.0 / 0.019 + 100.0);
+        let c_p = (6.0 * e_star * e_star / (std::f64::consts::PI.powi(3) * r_star * r_star)).cbrt();
+        let (t_dry, _) = crate::stress::circular_axis_max_shear(0.3);
+        let closed = (700e6 / (t_dry * c_p)).powi(3);
+        let dry = MaxShear::search(1.0, 1.0, 0.3, 0.0);
+        let f_dry = allowable_normal_force(&h, &dry, 700e6, 1.0);
+        assert!((f_dry / closed - 1.0).abs() < 3e-3, "{f_dry} vs {closed}");
+        // Sliding friction μ = 0.1 raises τ_max/p₀ by about 1 % (Hamilton & Goodman), so the
+        // allowable force falls by about 3 %: it is (τ_dry/τ_μ)³ of the dry one.
         let f1 = allowable_normal_force(&h, &s, 700e6, 1.0);
-        assert!((150.0..250.0).contains(&f1), "allowable {f1} N");
+        let want = f_dry * (dry.tau_over_p0 / s.tau_over_p0).powi(3);
+        assert!(
+            (f1 / want - 1.0).abs() < 1e-12 && f1 < 0.985 * f_dry,
+            "{f1} vs {f_dry}"
+        );
+        // The paper's prototype: "conservatively up to 120 N" — a safety factor of about 1.17 on
+        // shear at 120 N.
+        assert!(f1 > 120.0);
     }
 }
