@@ -222,6 +222,19 @@ fn missing_field_is_rejected_naming_it() {
     );
 }
 
+/// A scene without its top-level `description` is told so, not sent into its first table.
+#[test]
+fn missing_description_names_the_top_level_of_the_file() {
+    let rig = include_str!("../scenes/builtin/gear/rig.toml");
+    let body: String = rig
+        .lines()
+        .filter(|l| !l.starts_with("description") && !l.starts_with('#') && !l.is_empty())
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert!(body.starts_with("[rig]"));
+    rejects(&body, 1, "description", "top level of the file");
+}
+
 #[test]
 fn negative_gear_constant_is_rejected_with_the_allowed_range() {
     let src = SIM1.replace("k = [0.1, 0.1, 1.0]", "k = [0.1, -0.1, 1.0]");

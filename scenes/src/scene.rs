@@ -130,12 +130,24 @@ impl Scene {
                 }
                 None => (1, 1, String::new()),
             };
+            let message = e.message().trim().to_string();
+            // A field the file's top level lacks: the parser points at the first table, but
+            // the field belongs before it.
+            if message == "missing field `description`" {
+                return SceneError {
+                    file: file.into(),
+                    line: 1,
+                    column: 1,
+                    field: "description".into(),
+                    message: "missing at the top level of the file: a one-line `description = \"…\"` before the first [table]".into(),
+                };
+            }
             SceneError {
                 file: file.into(),
                 line,
                 column,
                 field,
-                message: e.message().trim().to_string(),
+                message,
             }
         })?;
         crate::validate::scene(name, file, raw, &v)
