@@ -2,6 +2,7 @@
 //! (trace, summary, plots). Exit codes: 0 success, 1 an `[expect]` check failed,
 //! 2 bad input (arguments, scene), 3 the simulation failed (unstable, controller error).
 
+pub mod budget;
 pub mod cli;
 pub mod cmd;
 pub mod output;

@@ -235,6 +235,23 @@ fn missing_description_names_the_top_level_of_the_file() {
     rejects(&body, 1, "description", "top level of the file");
 }
 
+/// A run whose trace would fill the disk is refused before it starts, naming the field that
+/// sets its length and the estimate; nothing is written.
+#[test]
+fn a_run_too_long_for_its_output_is_refused_with_the_estimate() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = include_str!("../scenes/builtin/gear/rig.toml")
+        .replace("duration_s = 0.2", "duration_s = 1e12");
+    let a = run_scene(dir.path(), &src).code(2);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("field `rig.duration_s`"), "{err}");
+    assert!(
+        err.contains("GiB") && err.contains("1.000e15 rows"),
+        "{err}"
+    );
+    assert!(!dir.path().join("out/trace.csv").exists());
+}
+
 #[test]
 fn negative_gear_constant_is_rejected_with_the_allowed_range() {
     let src = SIM1.replace("k = [0.1, 0.1, 1.0]", "k = [0.1, -0.1, 1.0]");

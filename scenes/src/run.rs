@@ -67,6 +67,29 @@ impl Scene {
         Configuration::new(&[alpha], 0.0)
     }
 
+    /// How long a run of the scene is [s]: its duration, or its plan's (possibly time-scaled)
+    /// horizon, planned from the initial configuration. With the field that sets it.
+    pub fn planned_duration(&self) -> Result<(f64, &'static str), RunError> {
+        if let Some(d) = self.duration_s {
+            let field = if self.arm.is_some() {
+                "simulation.duration_s"
+            } else {
+                "rig.duration_s"
+            };
+            return Ok((d, field));
+        }
+        let input = |e: ControlError| RunError::Input(format!("{}: controller: {e}", self.file));
+        let mut c = self.controller().map_err(input)?;
+        c.sample(0.0, &self.initial()).map_err(input)?;
+        let h = c.horizon().ok_or_else(|| {
+            RunError::Input(format!(
+                "{}: no duration: the scene gives none and its law has no horizon",
+                self.file
+            ))
+        })?;
+        Ok((h, "controller.polynomial.duration_s"))
+    }
+
     /// The time step `plant` runs at [s].
     pub fn step_s(&self, plant: PlantKind) -> f64 {
         match plant {

@@ -35,13 +35,6 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
     std::fs::create_dir_all(&out)
         .with_context(|| format!("cannot create output directory {}", out.display()))
         .map_err(io)?;
-    let trace_path = out.join("trace.csv");
-    let interval = match plant {
-        PlantKind::Kinematic => 0.0,
-        PlantKind::Dynamic => scene.trace_interval_s,
-    };
-    let mut trace = TraceWriter::create(&trace_path, interval).map_err(io)?;
-    let mut plot = PlotRecorder::default();
     let sink = match (&a.rrd, &a.connect, a.spawn) {
         (Some(p), None, false) => Some(Sink::File(p.clone())),
         (None, Some(u), false) => Some(Sink::Connect((!u.is_empty()).then(|| u.clone()))),
@@ -59,6 +52,20 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
             a.log_rate
         )));
     }
+    crate::budget::check(
+        &scene,
+        plant,
+        &out,
+        true,
+        (a.rrd.is_some()).then_some(a.log_rate),
+    )?;
+    let trace_path = out.join("trace.csv");
+    let interval = match plant {
+        PlantKind::Kinematic => 0.0,
+        PlantKind::Dynamic => scene.trace_interval_s,
+    };
+    let mut trace = TraceWriter::create(&trace_path, interval).map_err(io)?;
+    let mut plot = PlotRecorder::default();
     let mut viewer = match &sink {
         Some(s) => {
             let target = scene

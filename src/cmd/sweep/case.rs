@@ -57,6 +57,15 @@ pub(super) fn run_case(
         crate::cmd::make_exact(&mut scene);
     }
     let plant = plant_override.unwrap_or(scene.plant);
+    if a.traces || a.rrd {
+        if let Err(e) =
+            crate::budget::check(&scene, plant, &dir, a.traces, a.rrd.then_some(a.log_rate))
+        {
+            rec.status = Status::Invalid;
+            rec.error = Some(e.to_string());
+            return Ok(Some(rec));
+        }
+    }
     let mut interrupt = Interrupt::install();
     let mut trace = if a.traces {
         let interval = match plant {

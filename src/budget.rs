@@ -1,0 +1,97 @@
+//! What a run will write, estimated before it runs, and the bound it must stay within: a run
+//! whose trace or recording would fill the disk is refused (exit 2) instead of started.
+//!
+//! Estimates from measured sizes (release build, shipped scenes): a trace value takes 19–21.4
+//! bytes (shortest round-trip text and a comma; 22 assumed); a recorded frame 0.6 kB on the
+//! kinematic plant and about 1 kB + 7.5 kB per gear on the dynamic one (`gear/rig` 10 kB,
+//! `paper/expA-dynamic` 23 kB).
+
+use crate::Failure;
+use anyhow::anyhow;
+use nhsim_scenes::schema::PlantKind;
+use nhsim_scenes::Scene;
+use std::path::Path;
+
+/// Largest trace plus recording a run may write [bytes] (10 GiB), and never more than the
+/// free space where they go.
+pub const MAX_OUTPUT_BYTES: u64 = 10 << 30;
+const TRACE_BYTES_PER_VALUE: f64 = 22.0;
+
+/// Free space of the file system holding `dir` [bytes] (none when it cannot be asked).
+fn free_bytes(dir: &Path) -> Option<u64> {
+    let s = nix::sys::statvfs::statvfs(dir).ok()?;
+    Some(s.blocks_available() as u64 * s.fragment_size() as u64)
+}
+
+fn gib(bytes: f64) -> String {
+    format!("{:.3} GiB", bytes / (1u64 << 30) as f64)
+}
+
+/// Refuses a run of `scene` on `plant` whose trace (into `dir`, when `trace`) and recording (at
+/// `log_rate_hz`, when given) would exceed [`MAX_OUTPUT_BYTES`] or the free space, naming the
+/// field that sets the run's length and the estimate.
+pub fn check(
+    scene: &Scene,
+    plant: PlantKind,
+    dir: &Path,
+    trace: bool,
+    log_rate_hz: Option<f64>,
+) -> Result<(), Failure> {
+    let (duration, field) = scene
+        .planned_duration()
+        .map_err(|e| Failure::Input(anyhow!("{e}")))?;
+    let gears = match &scene.arm {
+        Some(a) => a.gears.joints(),
+        None => 1,
+    };
+    let (rows, columns, interval) = match plant {
+        PlantKind::Kinematic => (duration / scene.dt_s, gears + 4, scene.dt_s),
+        PlantKind::Dynamic => {
+            let every = scene.trace_interval_s.max(scene.step_s(plant));
+            (duration / every, gears + 4 + 10 * gears + 2, every)
+        }
+    };
+    let trace_bytes = if trace {
+        (rows + 2.0) * columns as f64 * TRACE_BYTES_PER_VALUE
+    } else {
+        0.0
+    };
+    let frame_bytes = match plant {
+        PlantKind::Kinematic => 600.0,
+        PlantKind::Dynamic => 1000.0 + 7500.0 * gears as f64,
+    };
+    let rec_bytes = log_rate_hz.map_or(0.0, |r| (duration * r + 1.0) * frame_bytes);
+    let total = trace_bytes + rec_bytes;
+    let free = free_bytes(dir);
+    let limit = free.map_or(MAX_OUTPUT_BYTES, |f| f.min(MAX_OUTPUT_BYTES)) as f64;
+    if total <= limit {
+        return Ok(());
+    }
+    let what = match (trace_bytes > 0.0, rec_bytes > 0.0) {
+        (true, true) => format!(
+            "its trace ≈ {} ({rows:.3e} rows of {columns} values, one per {interval} s) and its recording ≈ {}",
+            gib(trace_bytes),
+            gib(rec_bytes)
+        ),
+        (true, false) => format!(
+            "its trace ≈ {} ({rows:.3e} rows of {columns} values, one per {interval} s)",
+            gib(trace_bytes)
+        ),
+        _ => format!("its recording ≈ {}", gib(rec_bytes)),
+    };
+    let bound = match free {
+        Some(f) if (f as f64) < MAX_OUTPUT_BYTES as f64 => {
+            format!("the {} free in {}", gib(f as f64), dir.display())
+        }
+        _ => format!("the {} a run may write", gib(MAX_OUTPUT_BYTES as f64)),
+    };
+    Err(Failure::Input(anyhow!(
+        "{}: field `{field}`: a {duration} s run would write {what}, more than {bound}; shorten the run{}",
+        scene.file,
+        if plant == PlantKind::Dynamic {
+            ", or thin the trace with `dynamic.trace_interval_s`"
+        } else {
+            ""
+        }
+    )))
+}
