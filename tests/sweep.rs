@@ -161,7 +161,26 @@ fn results_are_identical_whatever_the_jobs_and_shards() {
     let d = |n: &str| -> PathBuf { dir.path().join(n) };
     study(&d("one"), &["--jobs", "1"]);
     study(&d("two"), &["--jobs", "2"]);
-    study(&d("s1"), &["--shard", "1/3", "--jobs", "1"]);
+    let shard1 = nhsim()
+        .args([
+            "sweep",
+            "gear/rig-loaded",
+            "--set",
+            "dynamic.preload_n=20,40",
+            "--set",
+            "rig.alpha_deg=0,45",
+            "--no-plot",
+            "--out",
+        ])
+        .arg(d("s1"))
+        .args(["--shard", "1/3", "--jobs", "1"])
+        .assert()
+        .success();
+    let said = String::from_utf8(shard1.get_output().stdout.clone()).unwrap();
+    assert!(
+        said.contains("no recommendation from a slice") && said.contains("sweep-merge"),
+        "{said}"
+    );
     study(&d("s2"), &["--shard", "2/3", "--jobs", "2"]);
     study(&d("s3"), &["--shard", "3/3"]);
     // A shard holds cases i with i mod 3 = k − 1.
@@ -175,6 +194,8 @@ fn results_are_identical_whatever_the_jobs_and_shards() {
     };
     assert_eq!(ids(&d("s1")), ["0000", "0003"]);
     assert_eq!(ids(&d("s2")), ["0001"]);
+    // A shard's slice of the cases makes no recommendation: that is the merged study's.
+    assert!(!d("s1").join("recommendation.json").exists());
     // Merging two of three shards is an error that names the missing case.
     nhsim()
         .arg("sweep-merge")
@@ -267,8 +288,8 @@ fn failed_and_invalid_cases_are_recorded_and_the_study_goes_on() {
         .arg(&out)
         .assert()
         .success();
-    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
-    assert!(err.contains("1 of 2 cases are invalid"), "{err}");
+    let said = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    assert!(said.contains("1 ok, 1 invalid, 0 failed"), "{said}");
     let r = rows(&out);
     assert_eq!(r[0]["status"], "ok");
     assert_eq!(r[1]["status"], "invalid");
@@ -342,6 +363,42 @@ fn bad_set_is_refused_before_any_case_runs() {
     refused(
         &["gear/rig", "--set", "dynamic.wheel_radius_m=-1,0"],
         &["every case is invalid", "dynamic.wheel_radius_m"],
+    );
+}
+
+/// A study of 100 000 cases says how many it has, and starts, before any case is validated or
+/// run: its first line of output is the count.
+#[test]
+fn a_large_study_starts_at_once() {
+    use std::io::BufRead;
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("nhsim"))
+        .args([
+            "sweep",
+            "gear/rig",
+            "--set",
+            "dynamic.preload_n=1:100000:1",
+            "--jobs",
+            "1",
+            "--no-plot",
+            "--out",
+        ])
+        .arg(dir.path().join("big"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    std::io::BufReader::new(child.stderr.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(first.contains("100000 cases"), "first line: {first}");
+    assert!(
+        !dir.path().join("big/cases/0000/case.json").exists()
+            || first.starts_with("sweep gear/rig: 100000 cases"),
+        "{first}"
     );
 }
 

@@ -108,5 +108,12 @@ pub fn merge(a: SweepMergeArgs) -> Result<(), Failure> {
         m.scene,
         a.dirs.len()
     );
-    write_results(out, &m.plan, &records, m.max_slip_fraction, !a.no_plot)
+    write_results(
+        out,
+        &m.plan,
+        &records,
+        m.max_slip_fraction,
+        !a.no_plot,
+        Shard::ALL,
+    )
 }

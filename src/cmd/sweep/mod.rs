@@ -102,32 +102,47 @@ pub fn main(a: SweepArgs) -> Result<(), Failure> {
             .join(stem.trim_start_matches(['/', '.']))
     });
 
-    // Validate every case of this shard now: a study whose cases are all invalid does not run.
+    // Cases are validated as they run (each compiles its model): the study starts at once,
+    // however many cases it has, and an invalid case is recorded as such.
     let mine: Vec<usize> = (0..plan.len()).filter(|&i| shard.contains(i)).collect();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()
         .map_err(|e| Failure::Sim(anyhow!("cannot start {jobs} worker threads: {e}")))?;
-    let invalid: Vec<(usize, String)> = pool.install(|| {
-        mine.par_iter()
-            .filter_map(|&i| case_scene(&src, &plan, i).err().map(|e| (i, e)))
-            .collect()
-    });
-    if !mine.is_empty() && invalid.len() == mine.len() {
+    let todo: Vec<usize> = mine
+        .iter()
+        .copied()
+        .filter(|&i| !(a.resume && finished(&out, &plan, i).is_some()))
+        .collect();
+    let skipped = mine.len() - todo.len();
+    eprintln!(
+        "sweep {}: {} cases{} ({} axes), {} to run{}, {} jobs → {}",
+        src.name,
+        plan.len(),
+        if shard == Shard::ALL {
+            String::new()
+        } else {
+            format!(", shard {}/{} holds {}", shard.k, shard.n, mine.len())
+        },
+        plan.axes.len(),
+        todo.len(),
+        if skipped > 0 {
+            format!(" ({skipped} already done)")
+        } else {
+            String::new()
+        },
+        jobs,
+        out.display()
+    );
+
+    // A study whose every case is invalid does not start: find one that is valid (the first,
+    // as a rule) before writing anything.
+    if !mine.is_empty() && !mine.iter().any(|&i| case_scene(&src, &plan, i).is_ok()) {
+        let e = case_scene(&src, &plan, mine[0]).err().unwrap_or_default();
         return Err(input(format!(
-            "every case is invalid, so nothing would run; case {}: {}",
-            plan.case_id(invalid[0].0),
-            invalid[0].1
+            "every case is invalid, so nothing would run; case {}: {e}",
+            plan.case_id(mine[0])
         )));
-    }
-    if !invalid.is_empty() {
-        eprintln!(
-            "warning: {} of {} cases are invalid and are recorded as such; first, case {}: {}",
-            invalid.len(),
-            mine.len(),
-            plan.case_id(invalid[0].0),
-            invalid[0].1
-        );
     }
     let plant_name = format!(
         "{}{}",
@@ -169,32 +184,6 @@ pub fn main(a: SweepArgs) -> Result<(), Failure> {
         );
     }
     write_json(&mpath, &manifest).map_err(Failure::Sim)?;
-
-    let todo: Vec<usize> = mine
-        .iter()
-        .copied()
-        .filter(|&i| !(a.resume && finished(&out, &plan, i).is_some()))
-        .collect();
-    let skipped = mine.len() - todo.len();
-    eprintln!(
-        "sweep {}: {} cases{} ({} axes), {} to run{}, {} jobs → {}",
-        src.name,
-        plan.len(),
-        if shard == Shard::ALL {
-            String::new()
-        } else {
-            format!(", shard {}/{} holds {}", shard.k, shard.n, mine.len())
-        },
-        plan.axes.len(),
-        todo.len(),
-        if skipped > 0 {
-            format!(" ({skipped} already done)")
-        } else {
-            String::new()
-        },
-        jobs,
-        out.display()
-    );
 
     let interrupt = Interrupt::install();
     let progress = Progress::new(todo.len());
@@ -239,6 +228,13 @@ pub fn main(a: SweepArgs) -> Result<(), Failure> {
         .iter()
         .filter_map(|&i| finished(&out, &plan, i))
         .collect();
-    write_results(&out, &plan, &records, a.max_slip_fraction, !a.no_plot)?;
+    write_results(
+        &out,
+        &plan,
+        &records,
+        a.max_slip_fraction,
+        !a.no_plot,
+        shard,
+    )?;
     Ok(())
 }

@@ -6,20 +6,35 @@ use crate::output::write_atomic;
 use crate::Failure;
 use anyhow::anyhow;
 use nhsim_scenes::sweep::{
-    recommend, table_csv, CaseRecord, Criteria, Plan, Recommendation, Status,
+    recommend, table_csv, CaseRecord, Criteria, Plan, Recommendation, Shard, Status,
 };
 use std::path::Path;
 
 /// Writes sweep.csv, recommendation.json and sweep.png from `records`, and prints the outcome.
+/// A shard writes only its slice of the table: a recommendation made from a slice of the cases
+/// would not be the study's, so it is left to `nhsim sweep-merge`.
 pub(super) fn write_results(
     out: &Path,
     plan: &Plan,
     records: &[CaseRecord],
     max_slip_fraction: f64,
     plot: bool,
+    shard: Shard,
 ) -> Result<(), Failure> {
     let csv = table_csv(plan, records);
     write_atomic(&out.join("sweep.csv"), csv.as_bytes()).map_err(Failure::Sim)?;
+    if shard != Shard::ALL {
+        print_counts(records);
+        println!(
+            "shard     {}/{}: {} of {} cases; no recommendation from a slice of the study — merge the shards with `nhsim sweep-merge` for it",
+            shard.k,
+            shard.n,
+            records.len(),
+            plan.len()
+        );
+        println!("wrote     {}", out.join("sweep.csv").display());
+        return Ok(());
+    }
     let rec = recommend(plan, records, Criteria { max_slip_fraction });
     write_json(&out.join("recommendation.json"), &rec).map_err(Failure::Sim)?;
     let png = out.join("sweep.png");
@@ -44,6 +59,14 @@ pub(super) fn write_results(
 }
 
 fn print_outcome(records: &[CaseRecord], rec: &Recommendation) {
+    print_counts(records);
+    for g in &rec.groups {
+        println!("          {}", g.reason);
+    }
+    println!("{}", rec.summary);
+}
+
+fn print_counts(records: &[CaseRecord]) {
     let count = |s: Status| records.iter().filter(|r| r.status == s).count();
     println!(
         "cases     {} ok, {} invalid, {} failed",
@@ -59,8 +82,4 @@ fn print_outcome(records: &[CaseRecord], rec: &Recommendation) {
             r.error.as_deref().unwrap_or("")
         );
     }
-    for g in &rec.groups {
-        println!("          {}", g.reason);
-    }
-    println!("{}", rec.summary);
 }
