@@ -132,6 +132,58 @@ fn spawn_without_a_viewer_says_how_to_install_one() {
         .stderr(predicates::str::contains("pip install rerun-sdk"));
 }
 
+/// `--connect` to an address where no viewer listens is refused before the run, saying how to
+/// start one or to record instead (the SDK would drop the stream silently).
+#[test]
+fn connect_without_a_viewer_says_so_and_how_to_start_one() {
+    // A port that was free a moment ago: bound, then released.
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let dir = tempfile::tempdir().unwrap();
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let a = Command::cargo_bin("nhsim")
+        .unwrap()
+        .args(["run", "gear/rig", "--connect", &url, "--out"])
+        .arg(dir.path().join("o"))
+        .assert()
+        .code(2);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(
+        err.contains("no Rerun viewer is listening") && err.contains(&url),
+        "{err}"
+    );
+    assert!(err.contains("--rrd") && err.contains("rerun-sdk"), "{err}");
+    assert!(!dir.path().join("o/trace.csv").exists());
+}
+
+/// Something listens at the address but does not take the stream (it is no viewer): the run
+/// ends anyway, within the flush's time bound, and does not claim the viewer got everything.
+/// (A live viewer, not in CI, prints `viewer    reached at URL: streamed N frames`.)
+#[test]
+fn connect_to_a_listener_that_is_no_viewer_ends_and_says_so() {
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let url = format!(
+        "rerun+http://127.0.0.1:{}/proxy",
+        listener.local_addr().unwrap().port()
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let a = Command::cargo_bin("nhsim")
+        .unwrap()
+        .args(["run", "gear/rig", "--connect", &url, "--out"])
+        .arg(dir.path().join("o"))
+        .assert()
+        .success();
+    let said = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    assert!(
+        said.contains(&format!("viewer    at {url} did not take the whole stream")),
+        "{said}"
+    );
+    drop(listener);
+}
+
 #[test]
 fn ctrl_c_keeps_a_readable_trace_and_recording() {
     let dir = tempfile::tempdir().unwrap();

@@ -59,13 +59,6 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
         true,
         (a.rrd.is_some()).then_some(a.log_rate),
     )?;
-    let trace_path = out.join("trace.csv");
-    let interval = match plant {
-        PlantKind::Kinematic => 0.0,
-        PlantKind::Dynamic => scene.trace_interval_s,
-    };
-    let mut trace = TraceWriter::create(&trace_path, interval).map_err(io)?;
-    let mut plot = PlotRecorder::default();
     let mut viewer = match &sink {
         Some(s) => {
             let target = scene
@@ -81,6 +74,13 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
         }
         None => None,
     };
+    let trace_path = out.join("trace.csv");
+    let interval = match plant {
+        PlantKind::Kinematic => 0.0,
+        PlantKind::Dynamic => scene.trace_interval_s,
+    };
+    let mut trace = TraceWriter::create(&trace_path, interval).map_err(io)?;
+    let mut plot = PlotRecorder::default();
     let mut interrupt = Interrupt::install();
     let result = {
         let mut obs: Vec<&mut dyn Observer> = vec![&mut interrupt, &mut trace];
@@ -94,8 +94,15 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
     };
     // The trace and the recording up to a failure or an interrupt are kept either way.
     let flushed = trace.finish();
-    if let Some(v) = &viewer {
-        v.flush();
+    let delivered = viewer.as_ref().is_none_or(|v| v.flush());
+    let frames = viewer.as_ref().map(|v| v.frames());
+    if !delivered {
+        // The SDK would wait on exit, without bound, for a stream nobody takes: leave it.
+        std::mem::forget(viewer.take());
+    }
+    if !delivered {
+        // The SDK would wait on exit, without bound, for a stream nobody takes: leave it.
+        std::mem::forget(viewer.take());
     }
     if interrupt.fired() {
         eprintln!(
@@ -128,13 +135,36 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
         if let Some(p) = &a.plot {
             println!("plot      {}", p.display());
         }
-        if let (Some(p), Some(v)) = (&a.rrd, &viewer) {
-            println!(
-                "recording {} ({} frames at {} Hz)",
+        match (&sink, &frames) {
+            (Some(Sink::File(p)), Some(n)) => println!(
+                "recording {} ({n} frames at {} Hz)",
                 p.display(),
-                v.frames(),
                 a.log_rate
-            );
+            ),
+            (Some(Sink::Connect(url)), Some(n)) => {
+                let url = url.as_deref().unwrap_or(nhsim_viewer::DEFAULT_URL);
+                if delivered {
+                    println!(
+                        "viewer    reached at {url}: streamed {n} frames at {} Hz",
+                        a.log_rate
+                    );
+                } else {
+                    println!(
+                        "viewer    at {url} did not take the whole stream within {} s: {n} frames sent, not all confirmed (is it a Rerun viewer?)",
+                        nhsim_viewer::STREAM_FLUSH_TIMEOUT.as_secs(),
+                    );
+                }
+            }
+            (Some(Sink::Spawn), Some(n)) => println!(
+                "viewer    started: streamed {n} frames at {} Hz{}",
+                a.log_rate,
+                if delivered {
+                    ""
+                } else {
+                    " (not all confirmed)"
+                }
+            ),
+            _ => {}
         }
     }
     Ok(())

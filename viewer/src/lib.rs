@@ -26,6 +26,12 @@ use thiserror::Error;
 /// Default logging rate [Hz of simulated time].
 pub const DEFAULT_RATE_HZ: f64 = 100.0;
 
+/// How long a viewer is given, at the end of a run, to take what is left of the stream.
+pub const STREAM_FLUSH_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(5);
+
+/// Where a running viewer listens unless told otherwise (the SDK's default).
+pub const DEFAULT_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
+
 /// Where a recording goes.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Sink {
@@ -48,6 +54,41 @@ pub enum ViewerError {
     /// `--spawn` without a viewer binary.
     #[error("no `rerun` viewer on PATH: install one with `pip install rerun-sdk==0.36.3`, or record with --rrd FILE and open it later")]
     NoViewer,
+    /// `--connect` to an address where no viewer listens.
+    #[error("no Rerun viewer is listening at {url} ({reason}): start one first (`pip install rerun-sdk==0.36.3`, then `rerun`), or record with --rrd FILE and open it later with `rerun FILE`")]
+    Unreachable {
+        /// The address.
+        url: String,
+        /// Why it could not be reached.
+        reason: String,
+    },
+    /// A `--connect` address that is not `rerun+http://HOST:PORT/proxy`.
+    #[error("--connect {0}: not a viewer address (expected rerun+http://HOST:PORT/proxy, e.g. {DEFAULT_URL})")]
+    BadUrl(String),
+}
+
+/// Checks that a viewer listens at `url` (default [`DEFAULT_URL`]): its host and port accept a
+/// connection within a second. The SDK itself drops a stream to an absent viewer silently.
+pub fn reach(url: Option<&str>) -> Result<String, ViewerError> {
+    use std::net::{TcpStream, ToSocketAddrs};
+    let url = url.unwrap_or(DEFAULT_URL).to_string();
+    let rest = url
+        .strip_prefix("rerun+http://")
+        .or_else(|| url.strip_prefix("rerun+https://"))
+        .or_else(|| url.strip_prefix("rerun://"))
+        .ok_or_else(|| ViewerError::BadUrl(url.clone()))?;
+    let host_port = rest.split('/').next().unwrap_or("");
+    let addr = host_port
+        .to_socket_addrs()
+        .ok()
+        .and_then(|mut a| a.next())
+        .ok_or_else(|| ViewerError::BadUrl(url.clone()))?;
+    TcpStream::connect_timeout(&addr, std::time::Duration::from_secs(1))
+        .map(|_| url.clone())
+        .map_err(|e| ViewerError::Unreachable {
+            url: url.clone(),
+            reason: e.to_string(),
+        })
 }
 
 /// Logs a run to Rerun.
@@ -63,6 +104,8 @@ pub struct RerunLogger {
     extra_columns: Vec<TraceColumn>,
     target_theta: Vec<f64>,
     strength_pa: Option<f64>,
+    /// The sink is a viewer over the network (its flush is bounded in time).
+    network: bool,
 }
 
 fn blueprint() -> Blueprint {
@@ -112,8 +155,10 @@ impl RerunLogger {
         let e = |x: rerun::RecordingStreamError| ViewerError::Sdk(x.to_string());
         let (rec, storage) = match sink {
             Sink::File(p) => (b.save(p).map_err(e)?, None),
-            Sink::Connect(None) => (b.connect_grpc().map_err(e)?, None),
-            Sink::Connect(Some(url)) => (b.connect_grpc_opts(url.clone()).map_err(e)?, None),
+            Sink::Connect(url) => {
+                let url = reach(url.as_deref())?;
+                (b.connect_grpc_opts(url).map_err(e)?, None)
+            }
             Sink::Spawn => {
                 if !viewer_on_path() {
                     return Err(ViewerError::NoViewer);
@@ -138,6 +183,7 @@ impl RerunLogger {
                 extra_columns: Vec::new(),
                 target_theta: target_theta_rad.to_vec(),
                 strength_pa: None,
+                network: matches!(sink, Sink::Connect(_) | Sink::Spawn),
             },
             storage,
         ))
@@ -148,9 +194,16 @@ impl RerunLogger {
         self.frames
     }
 
-    /// Flushes everything logged so far to its sink (call before exit, and on Ctrl-C).
-    pub fn flush(&self) {
-        self.rec.flush_blocking().ok();
+    /// Flushes everything logged so far to its sink (call before exit, and on Ctrl-C), and
+    /// says whether it was delivered: a file is written in full; a viewer is given
+    /// [`STREAM_FLUSH_TIMEOUT`] to take the rest of the stream.
+    pub fn flush(&self) -> bool {
+        let done = if self.network {
+            self.rec.flush_with_timeout(STREAM_FLUSH_TIMEOUT)
+        } else {
+            self.rec.flush_blocking()
+        };
+        done.is_ok()
     }
 
     fn log_static(&mut self, f: &Frame) -> Result<(), rerun::RecordingStreamError> {
@@ -308,7 +361,8 @@ impl Observer for RerunLogger {
         self.log_frame(f).map_err(|e| e.to_string())?;
         self.frames += 1;
         if f.last {
-            self.flush();
+            // Without waiting: the caller's flush waits (bounded for a viewer).
+            self.rec.flush_async().ok();
         }
         Ok(())
     }

@@ -109,7 +109,7 @@ pub(super) fn run_case(
         t.finish()?;
     }
     if let Some(v) = &viewer {
-        v.flush();
+        v.flush(); // a file sink: written in full
     }
     if interrupt.fired() {
         return Ok(None);
