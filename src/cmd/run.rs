@@ -222,18 +222,26 @@ pub fn print_human(s: &RunSummary) {
                 .contacts
                 .iter()
                 .map(|c| {
+                    let margin = if c.min_rolling_margin < 1e300 {
+                        format!("{:.1}×", c.min_rolling_margin)
+                    } else {
+                        "—".into()
+                    };
                     format!(
-                        "{} {:.1} N, slip {:.2e} m/s ({:.0} % at the friction limit, {:.1} % gross slip), μ-use {:.2}",
+                        "{} {:.1} N: rolling margin {margin}, gross slip {:.1} %; budget full {:.0} % of the run, μ-use {:.2} (spin included); slip ≤ {:.2e} m/s",
                         c.name,
                         c.max_normal_force_n,
-                        c.max_slip_speed_mps,
-                        100.0 * c.slip_fraction,
                         100.0 * c.gross_slip_fraction,
-                        c.max_traction_ratio
+                        100.0 * c.slip_fraction,
+                        c.max_traction_ratio,
+                        c.max_slip_speed_mps,
                     )
                 })
                 .collect();
-            println!("gear {}    {}", g.joint, cells.join("; "));
+            println!("gear {}", g.joint);
+            for cell in cells {
+                println!("          {cell}");
+            }
         }
         for m in &d.motors {
             println!(

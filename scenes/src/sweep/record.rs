@@ -75,6 +75,9 @@ pub struct DynamicMetrics {
     pub max_transmitted_torque_n_m: f64,
     /// Peak traction / (μN): 1 is the friction limit.
     pub max_traction_ratio: f64,
+    /// Smallest μN/|F_roll| at any contact: the margin to gross slip in the rolling direction.
+    #[serde(default)]
+    pub min_rolling_margin: f64,
     /// Peak motor torque / its limit.
     pub max_motor_torque_ratio: f64,
     /// A motor saturated or had its speed command clamped.
@@ -109,6 +112,7 @@ impl CaseMetrics {
             safety_factor: d.safety_factor,
             max_transmitted_torque_n_m: d.max_transmitted_torque_n_m,
             max_traction_ratio: d.max_traction_ratio,
+            min_rolling_margin: d.min_rolling_margin,
             max_motor_torque_ratio: d
                 .motors
                 .iter()
@@ -216,6 +220,7 @@ pub const METRIC_COLUMNS: &[&str] = &[
     "safety_factor",
     "max_transmitted_torque_n_m",
     "max_traction_ratio",
+    "min_rolling_margin",
     "max_motor_torque_ratio",
     "torque_saturated",
     "shear_exceeded",
@@ -274,6 +279,7 @@ pub fn table_csv(plan: &Plan, records: &[CaseRecord]) -> String {
                 row.push(dn(|d| d.safety_factor));
                 row.push(dn(|d| d.max_transmitted_torque_n_m));
                 row.push(dn(|d| d.max_traction_ratio));
+                row.push(dn(|d| d.min_rolling_margin));
                 row.push(dn(|d| d.max_motor_torque_ratio));
                 row.push(db(|d| d.torque_saturated));
                 row.push(db(|d| d.shear_exceeded));

@@ -199,6 +199,7 @@ fn record(index: usize, preload: f64, slip: f64, margin: f64, status: Status) ->
                 safety_factor: 1.2,
                 max_transmitted_torque_n_m: 0.01,
                 max_traction_ratio: 0.5,
+                min_rolling_margin: 3.0,
                 max_motor_torque_ratio: 0.1,
                 torque_saturated: false,
                 shear_exceeded: margin < 1.2,

@@ -28,6 +28,11 @@ pub struct ContactReport {
     pub max_traction_n: f64,
     /// max torque the rolling-direction traction puts about the wheel's axle, |F_roll| r_w [N·m].
     pub max_torque_n_m: f64,
+    /// min of μN/|F_roll|: how many times the traction in the rolling direction could grow
+    /// before it reaches the Coulomb limit, where gross slip starts (f64::MAX when it never
+    /// carries any). Unlike the friction-budget use, spin does not count against it: the
+    /// equator wheels' budget is full of spin while they roll without gross slip.
+    pub min_rolling_margin: f64,
 }
 
 /// One gear's contacts.
@@ -118,6 +123,8 @@ pub struct DynamicReport {
     pub max_traction_ratio: f64,
     /// Largest torque an output wheel (OW₁, OW₂) took from its ball [N·m].
     pub max_transmitted_torque_n_m: f64,
+    /// Smallest rolling margin μN/|F_roll| over all contacts.
+    pub min_rolling_margin: f64,
     /// The test rig's ratio, when the plant is the rig.
     pub rig: Option<RigReport>,
     /// The implicit integrator's iterations (absent for `exact`).

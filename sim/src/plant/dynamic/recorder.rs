@@ -82,6 +82,7 @@ impl Recorder {
             report: ContactReport {
                 name: name.into(),
                 min_shear_margin: f64::INFINITY,
+                min_rolling_margin: f64::INFINITY,
                 ..Default::default()
             },
             slip_time_s: 0.0,
@@ -156,6 +157,7 @@ impl Recorder {
     pub fn contacts(&mut self, model: &GearModel, outs: &[[ContactOut; 5]], dt: f64) {
         let strength = model.contact.strength_pa;
         let r_w = model.contact.wheel_radius_m;
+        let mu = model.contact.law.mu;
         for (tallies, gear) in self.contacts.iter_mut().zip(outs) {
             for (st, o) in tallies.iter_mut().zip(gear) {
                 st.time_s += dt;
@@ -178,6 +180,10 @@ impl Recorder {
                 r.max_traction_ratio = r.max_traction_ratio.max(o.utilisation);
                 r.max_traction_n = r.max_traction_n.max(o.tangential.length());
                 r.max_torque_n_m = r.max_torque_n_m.max(o.roll_force.abs() * r_w);
+                if o.roll_force != 0.0 {
+                    let margin = mu * o.normal / o.roll_force.abs();
+                    r.min_rolling_margin = r.min_rolling_margin.min(margin);
+                }
             }
         }
     }
@@ -220,6 +226,7 @@ impl Recorder {
             allowable_normal_force_n: allowable_n,
             safety_factor: p.safety_factor,
             min_shear_margin: f64::MAX,
+            min_rolling_margin: f64::MAX,
             ..Default::default()
         };
         for (i, g) in self.contacts.iter().enumerate() {
@@ -242,6 +249,10 @@ impl Recorder {
                 if !s.min_shear_margin.is_finite() {
                     s.min_shear_margin = f64::MAX;
                 }
+                if !s.min_rolling_margin.is_finite() {
+                    s.min_rolling_margin = f64::MAX;
+                }
+                r.min_rolling_margin = r.min_rolling_margin.min(s.min_rolling_margin);
                 r.max_normal_force_n = r.max_normal_force_n.max(s.max_normal_force_n);
                 r.max_tau_max_pa = r.max_tau_max_pa.max(s.max_tau_max_pa);
                 r.min_shear_margin = r.min_shear_margin.min(s.min_shear_margin);
