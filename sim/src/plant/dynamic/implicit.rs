@@ -585,3 +585,80 @@ fn evaluate(
     lin.c_patch = patch.c();
     lin.p0 = patch.p0;
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plant::dynamic::params::{DynamicParams, RigParams};
+    use crate::Configuration;
+
+    /// The rig rolling at 10 rad/s under its light load, after `steps` steps from rest.
+    fn rolling_rig(steps: usize) -> (GearModel, State) {
+        let r = RigParams {
+            alpha_rad: 30f64.to_radians(),
+            input_speed_radps: 10.0,
+            load_torque_n_m: 0.0005,
+            ramp_s: 0.0,
+        };
+        let p = DynamicParams::prototype_rig(r, 50.0);
+        let model = GearModel::compile(&p, &Configuration::new(&[r.alpha_rad], 0.0)).unwrap();
+        let mut state = model.initial.clone();
+        let mut stepper = ImplicitStepper::new(&model);
+        let mut out = StepOutput::new(1);
+        for k in 0..steps {
+            let input = StepInput {
+                t: k as f64 * p.implicit_dt_s,
+                targets: (0.0, 10.0),
+                fresh: true,
+            };
+            stepper
+                .step(&model, &mut state, &input, p.implicit_dt_s, &mut out)
+                .unwrap();
+        }
+        (model, state)
+    }
+
+    /// Newton on the contacts converges to the law's own fixed point: from the same state, a
+    /// step of the rolling rig (the IW motor's target raised by 5 %, a transient through every
+    /// contact) meets a tolerance of 1e-10 of the friction budget within the iteration limit,
+    /// and the default 1e-3 lands within 1e-3 μN of that solution on every contact force.
+    #[test]
+    fn newton_converges_to_the_contact_laws_fixed_point() {
+        let (model, state) = rolling_rig(200);
+        let dt = model.params.implicit_dt_s;
+        let input = StepInput {
+            t: 0.1,
+            targets: (0.0, 10.5),
+            fresh: true,
+        };
+        let solve = |tolerance: f64| {
+            let mut stepper = ImplicitStepper::new(&model);
+            stepper.tolerance = tolerance;
+            let mut s = state.clone();
+            let mut out = StepOutput::new(1);
+            stepper.step(&model, &mut s, &input, dt, &mut out).unwrap();
+            (out, s)
+        };
+        let (tight, s_tight) = solve(1e-10);
+        let (loose, _) = solve(1e-3);
+        assert!(
+            tight.converged,
+            "no convergence to 1e-10 in {} solves",
+            tight.solves
+        );
+        assert!(
+            loose.converged && loose.solves <= 3,
+            "{} solves",
+            loose.solves
+        );
+        let mu = model.contact.law.mu;
+        for (a, b) in tight.contacts[0].iter().zip(&loose.contacts[0]) {
+            let budget = mu * a.normal;
+            assert!((a.normal - b.normal).abs() < 1e-3 * a.normal);
+            assert!((a.roll_force - b.roll_force).abs() < 1e-3 * budget);
+            assert!((a.tangential - b.tangential).length() < 1e-3 * budget);
+        }
+        // The input wheel follows its raised target through the contact's traction.
+        assert!(s_tight.gears[0].wheels[IW].rate > state.gears[0].wheels[IW].rate);
+    }
+}
