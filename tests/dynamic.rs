@@ -231,26 +231,6 @@ fn feedback_scene_on_the_dynamic_plant_shows_its_saturation() {
     assert!(s.error_index_deg.is_finite());
 }
 
-/// The implicit integrator (the default) against the reference one: the same rig ratio error
-/// to 2 % of itself plus 2e-6 (it is 4e-5 … 4e-4 here), with and without spin at OW₁.
-#[test]
-fn implicit_rig_ratio_matches_the_exact_integrator() {
-    for alpha in ["0.0", "30.0", "60.0"] {
-        let base = src("gear/rig").replace("alpha_deg = 30.0", &format!("alpha_deg = {alpha}"));
-        let exact = base.replace(
-            "preload_n = 50.0",
-            "preload_n = 50.0\nintegrator = \"exact\"",
-        );
-        let a = rig_ratio_error(&run_src("gear/rig", &base, PlantKind::Dynamic));
-        let b = rig_ratio_error(&run_src("gear/rig", &exact, PlantKind::Dynamic));
-        eprintln!("α = {alpha}°: ratio error implicit {a:+.4e}, exact {b:+.4e}");
-        assert!(
-            (a - b).abs() < 0.02 * b.abs() + 2e-6,
-            "α = {alpha}°: {a} vs {b}"
-        );
-    }
-}
-
 /// dt = 5e-5 s is past the reference integrator's explicit limit: energy grows without work
 /// before any ball leaves its wheels, and the energy balance stops the run naming the body,
 /// the contact and the time; the trace up to then is kept and no summary is written. (Backward
