@@ -23,7 +23,7 @@
 use super::model::{axis_local, GearModel, ShaftOutput, IW, OW1};
 use super::recorder::ContactOut;
 use super::state::State;
-use super::stepper::{StepInput, StepOutput, Stepper};
+use super::stepper::{Step, StepOutput, Stepper};
 use super::visuals::BodyId;
 use crate::run::visual::BodyPose;
 use crate::SimError;
@@ -475,14 +475,13 @@ impl ExactStepper {
 impl Stepper for ExactStepper {
     fn step(
         &mut self,
-        model: &GearModel,
+        step: &Step,
         state: &mut State,
-        input: &StepInput,
-        dt: f64,
         out: &mut StepOutput,
     ) -> Result<(), SimError> {
-        if input.fresh {
-            let (u1, u2) = input.targets;
+        let (model, dt) = (step.model, step.dt);
+        if step.fresh {
+            let (u1, u2) = step.targets;
             if let Some(h) = self.joint_motor {
                 if let Some(j) = self.world.impulse_joints.get_mut(h, false) {
                     j.data.set_motor_velocity(
@@ -510,7 +509,7 @@ impl Stepper for ExactStepper {
         if let Some(load) = model.load {
             let w = &self.gears[0].wheels[OW1];
             let a = *self.world.bodies[w.body].rotation() * Vector::X;
-            self.world.bodies[w.body].add_torque(a * load.torque(input.t), false);
+            self.world.bodies[w.body].add_torque(a * load.torque(step.t), false);
         }
         self.world.integration_parameters.dt = dt;
         self.world.step();

@@ -42,7 +42,7 @@ use super::laws::VelocityServo;
 use super::model::{GearModel, ShaftOutput, IW, OW1};
 use super::recorder::ContactOut;
 use super::state::State;
-use super::stepper::{StepInput, StepOutput, Stepper};
+use super::stepper::{Step, StepOutput, Stepper};
 use super::visuals::reduced_poses;
 use crate::run::visual::BodyPose;
 use crate::SimError;
@@ -453,22 +453,21 @@ impl ImplicitStepper {
 impl Stepper for ImplicitStepper {
     fn step(
         &mut self,
-        model: &GearModel,
+        step: &Step,
         state: &mut State,
-        input: &StepInput,
-        dt: f64,
         out: &mut StepOutput,
     ) -> Result<(), SimError> {
+        let (model, dt) = (step.model, step.dt);
         model.chain.pose(&state.q, &mut self.pose);
         let iw = ServoRow {
             col: self.wheel_col(0, IW),
-            target: input.targets.1,
+            target: step.targets.1,
             law: model.wheel_motor,
             clamped: None,
         };
         let joint = ServoRow {
             col: 0,
-            target: input.targets.0,
+            target: step.targets.0,
             law: model.joint_motor,
             clamped: None,
         };
@@ -476,26 +475,26 @@ impl Stepper for ImplicitStepper {
         let n_servos = if self.nq > 0 { 2 } else { 1 };
         self.solves = 0;
         self.gather(state);
-        self.fixed_part(dt, model, state, input.t);
+        self.fixed_part(dt, model, state, step.t);
         self.linearise(model, state);
         let converged = self
             .newton(dt, model, &mut servos[..n_servos])
             .map_err(|reason| SimError::Unstable {
                 body: "the gears".into(),
                 reason: reason.into(),
-                t: input.t,
+                t: step.t,
             })?;
         self.accept(dt, model, state, &mut out.contacts);
         out.solves = self.solves;
         out.converged = converged;
         let joint_torque = if self.nq > 0 {
-            model.joint_motor.torque(input.targets.0, state.qd[0])
+            model.joint_motor.torque(step.targets.0, state.qd[0])
         } else {
             0.0
         };
         let iw_torque = model
             .wheel_motor
-            .torque(input.targets.1, state.gears[0].wheels[IW].rate);
+            .torque(step.targets.1, state.gears[0].wheels[IW].rate);
         out.motor_torques = [joint_torque, iw_torque];
         Ok(())
     }
@@ -606,14 +605,14 @@ mod tests {
         let mut stepper = ImplicitStepper::new(&model);
         let mut out = StepOutput::new(1);
         for k in 0..steps {
-            let input = StepInput {
+            let step = Step {
+                model: &model,
+                dt: p.implicit_dt_s,
                 t: k as f64 * p.implicit_dt_s,
                 targets: (0.0, 10.0),
                 fresh: true,
             };
-            stepper
-                .step(&model, &mut state, &input, p.implicit_dt_s, &mut out)
-                .unwrap();
+            stepper.step(&step, &mut state, &mut out).unwrap();
         }
         (model, state)
     }
@@ -626,7 +625,9 @@ mod tests {
     fn newton_converges_to_the_contact_laws_fixed_point() {
         let (model, state) = rolling_rig(200);
         let dt = model.params.implicit_dt_s;
-        let input = StepInput {
+        let step = Step {
+            model: &model,
+            dt,
             t: 0.1,
             targets: (0.0, 10.5),
             fresh: true,
@@ -636,7 +637,7 @@ mod tests {
             stepper.tolerance = tolerance;
             let mut s = state.clone();
             let mut out = StepOutput::new(1);
-            stepper.step(&model, &mut s, &input, dt, &mut out).unwrap();
+            stepper.step(&step, &mut s, &mut out).unwrap();
             (out, s)
         };
         let (tight, s_tight) = solve(1e-10);

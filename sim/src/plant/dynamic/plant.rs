@@ -12,7 +12,7 @@ use super::params::Integrator;
 use super::recorder::Recorder;
 use super::sampler::Sampler;
 use super::state::State;
-use super::stepper::{StepInput, StepOutput, Stepper};
+use super::stepper::{Step, StepOutput, Stepper};
 use super::visuals::{contact_list, shafts};
 use crate::config::{Command, Configuration};
 use crate::control::Controller;
@@ -90,13 +90,20 @@ impl GearPlant {
     /// Takes the step of `dt` from the current state, and again in the model's substeps when
     /// a contact slips grossly or Newton stops short in it: gross slip is where backward
     /// Euler's smoothing at a large step changes a run's outcome (docs/dynamic-plant.md).
-    fn advance(&mut self, input: &StepInput, dt: f64) -> Result<(), SimError> {
+    fn advance(&mut self, t: f64, dt: f64, fresh: bool) -> Result<(), SimError> {
         let n = self.model.retake_substeps;
         if n > 1 {
             self.backup.clone_from(&self.state);
         }
         let (model, out) = (&self.model, &mut self.out);
-        self.stepper.step(model, &mut self.state, input, dt, out)?;
+        let step = Step {
+            model,
+            dt,
+            t,
+            targets: self.targets,
+            fresh,
+        };
+        self.stepper.step(&step, &mut self.state, out)?;
         self.recorder.newton_step(out.solves, out.converged);
         let retake = out.any_gross() || !out.converged;
         if n <= 1 || !retake {
@@ -105,11 +112,14 @@ impl GearPlant {
         }
         self.state.clone_from(&self.backup);
         self.recorder.retaken();
-        let h = dt / n as f64;
+        let sub = Step {
+            dt: dt / n as f64,
+            ..step
+        };
         for _ in 0..n {
-            self.stepper.step(model, &mut self.state, input, h, out)?;
+            self.stepper.step(&sub, &mut self.state, out)?;
             self.recorder.newton_step(out.solves, out.converged);
-            self.recorder.contacts(model, &out.contacts, h);
+            self.recorder.contacts(model, &out.contacts, sub.dt);
         }
         Ok(())
     }
@@ -165,12 +175,7 @@ impl Plant for GearPlant {
             self.recorder.sample(s);
             self.targets = s.targets;
         }
-        let input = StepInput {
-            t,
-            targets: self.targets,
-            fresh: sample.is_some(),
-        };
-        self.advance(&input, dt)?;
+        self.advance(t, dt, sample.is_some())?;
         self.state.t = t + dt;
         self.model.chain.pose(&self.state.q, &mut self.pose);
         check_state(&self.model, &self.state, &self.pose)?;

@@ -10,9 +10,13 @@ use super::state::State;
 use crate::run::visual::BodyPose;
 use crate::SimError;
 
-/// What a step needs besides the state.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StepInput {
+/// One step to take: the model, its length, and what the motors are told.
+#[derive(Debug, Clone, Copy)]
+pub struct Step<'a> {
+    /// The compiled model.
+    pub model: &'a GearModel,
+    /// Length of the step [s].
+    pub dt: f64,
     /// Time at the start of the (outer) step [s]: the loads' clock.
     pub t: f64,
     /// The motors' speed targets (u₁, u₂) [rad/s], held since the last control instant.
@@ -52,14 +56,12 @@ impl StepOutput {
 
 /// An integrator of the dynamic plant.
 pub trait Stepper: Send {
-    /// Advances `state` by `dt` [s] under `input` (leaving `state.t` to the plant), writing the
-    /// step's outcome into `out`.
+    /// Takes `step` from `state` (leaving `state.t` to the plant), writing its outcome into
+    /// `out`.
     fn step(
         &mut self,
-        model: &GearModel,
+        step: &Step,
         state: &mut State,
-        input: &StepInput,
-        dt: f64,
         out: &mut StepOutput,
     ) -> Result<(), SimError>;
 
