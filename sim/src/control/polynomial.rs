@@ -14,7 +14,7 @@ use crate::config::{Command, Configuration, MAX_DIM};
 use crate::control::time_scaling::{TimeScaled, TimeScaling};
 use crate::control::{ControlError, Controller};
 use crate::model::chained::{ChainedCoords, ChainedForm};
-use crate::model::jet::factorial;
+use crate::model::jet::{factorial, Scalar};
 use nalgebra::{DMatrix, DVector};
 
 /// An open-loop input trajectory u(t) on [0, duration].
@@ -108,21 +108,36 @@ impl PolynomialPlan {
     /// The planned chained state z(t).
     pub fn chained_state(&self, t: f64) -> ChainedCoords {
         let n = self.form.dim();
-        let mut z = self.z0;
-        z.set(1, self.z0.get(1) + self.b0 * t);
+        ChainedCoords::new(&self.chained_state_in(t)[..n])
+    }
+
+    /// z(t) on any scalar (z₁…zₙ, padded): with a dual number for t, z comes with its exact
+    /// time derivatives — the plan is a polynomial in t.
+    pub fn chained_state_in<T: Scalar>(&self, t: T) -> [T; MAX_DIM] {
+        let n = self.form.dim();
+        let mut z = [T::zero(); MAX_DIM];
+        for (i, zi) in z.iter_mut().enumerate().take(n) {
+            *zi = T::from(self.z0.get(i + 1));
+        }
+        z[0] = t * self.b0 + self.z0.get(1);
         for i in 2..=n {
-            let mut zi = 0.0;
+            let mut zi = T::zero();
             for j in 2..=i {
-                zi += self.z0.get(j) * (self.b0 * t).powi((i - j) as i32) / factorial(i - j);
+                zi += (t * self.b0).powi((i - j) as i32) * self.z0.get(j) / factorial(i - j);
             }
             let bp = self.b0.powi(i as i32 - 2);
             for k in 0..n - 1 {
                 let p = k + i - 1;
-                zi += bp * self.c[k] * factorial(k) * t.powi(p as i32) / factorial(p);
+                zi += t.powi(p as i32) * (bp * self.c[k] * factorial(k)) / factorial(p);
             }
-            z.set(i, zi);
+            z[i - 1] = zi;
         }
         z
+    }
+
+    /// The chained form this plan steers.
+    pub fn form(&self) -> &ChainedForm {
+        &self.form
     }
 }
 

@@ -214,8 +214,8 @@ impl ChainedForm {
         Ok(self.chart(x)?.z)
     }
 
-    /// zᵢ for i ≥ 2 from θ alone (no domain check, no dual numbers).
-    fn z_i(&self, theta: &[f64], i: usize) -> f64 {
+    /// zᵢ for i ≥ 2 from θ alone (no domain check).
+    fn z_i<T: Scalar>(&self, theta: &[T], i: usize) -> T {
         let n = theta.len() + 1;
         self.flow_jet(theta).derivative(n - i)
     }
@@ -224,19 +224,28 @@ impl ChainedForm {
     /// i = n−1 … 2. Always lands inside the chart (θ = atan(·)).
     pub fn from_chained(&self, z: &ChainedCoords) -> Configuration {
         let n = z.dim();
+        let (theta, phi) = self.from_chained_in(z.as_slice());
+        Configuration::new(&theta[..n - 1], phi)
+    }
+
+    /// [`Self::from_chained`] on any scalar: with dual numbers for z along a plan, the joint
+    /// angles come with their exact derivatives. Returns (θ₁…θ_{n−1} padded, φ).
+    pub fn from_chained_in<T: Scalar>(&self, z: &[T]) -> ([T; MAX_JOINTS], T) {
+        let n = z.len();
         let m = n - 1;
-        let mut theta = [0.0; MAX_JOINTS];
-        theta[m - 1] = z.get(n);
+        let zero = T::zero();
+        let mut theta = [zero; MAX_JOINTS];
+        theta[m - 1] = z[n - 1];
         for i in (2..n).rev() {
             let j = i - 2; // 0-based index of θ_{i−1}
-            theta[j] = 0.0;
+            theta[j] = zero;
             let a = self.z_i(&theta[..m], i);
             let t1 = std::f64::consts::FRAC_PI_4;
-            theta[j] = t1;
+            theta[j] = T::from(t1);
             let b = (self.z_i(&theta[..m], i) - a) / t1.tan();
-            theta[j] = ((z.get(i) - a) / b).atan();
+            theta[j] = ((z[i - 1] - a) / b).atan();
         }
-        Configuration::new(&theta[..m], z.get(1))
+        (theta, z[0])
     }
 }
 
