@@ -23,10 +23,9 @@
 use super::model::{axis_local, GearModel, ShaftOutput, IW, OW1};
 use super::recorder::ContactOut;
 use super::state::State;
-use super::stepper::{Step, StepOutput, Stepper};
+use super::stepper::{Step, StepOutput, StepResult, Stepper};
 use super::visuals::BodyId;
 use crate::run::visual::BodyPose;
-use crate::SimError;
 use nhsim_contact::{BristleState, ContactKinematics};
 use rapier3d_f64::math::{Rotation, Vector};
 use rapier3d_f64::prelude::*;
@@ -473,12 +472,7 @@ impl ExactStepper {
 }
 
 impl Stepper for ExactStepper {
-    fn step(
-        &mut self,
-        step: &Step,
-        state: &mut State,
-        out: &mut StepOutput,
-    ) -> Result<(), SimError> {
+    fn step(&mut self, step: &Step, state: &mut State, out: &mut StepOutput) -> StepResult {
         let (model, dt) = (step.model, step.dt);
         if step.fresh {
             let (u1, u2) = step.targets;

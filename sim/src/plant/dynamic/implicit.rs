@@ -42,7 +42,7 @@ use super::laws::VelocityServo;
 use super::model::{GearModel, ShaftOutput, IW, OW1};
 use super::recorder::ContactOut;
 use super::state::State;
-use super::stepper::{Step, StepOutput, Stepper};
+use super::stepper::{Step, StepOutput, StepResult, Stepper};
 use super::visuals::reduced_poses;
 use crate::run::visual::BodyPose;
 use crate::SimError;
@@ -451,12 +451,7 @@ impl ImplicitStepper {
 }
 
 impl Stepper for ImplicitStepper {
-    fn step(
-        &mut self,
-        step: &Step,
-        state: &mut State,
-        out: &mut StepOutput,
-    ) -> Result<(), SimError> {
+    fn step(&mut self, step: &Step, state: &mut State, out: &mut StepOutput) -> StepResult {
         let (model, dt) = (step.model, step.dt);
         model.chain.pose(&state.q, &mut self.pose);
         let iw = ServoRow {

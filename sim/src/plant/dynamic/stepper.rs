@@ -54,6 +54,9 @@ impl StepOutput {
     }
 }
 
+/// What a step gives back: nothing, or why the simulation cannot go on.
+pub type StepResult = Result<(), SimError>;
+
 /// An integrator of the dynamic plant.
 pub trait Stepper: Send {
     /// Takes `step` from `state` (leaving `state.t` to the plant), writing its outcome into
