@@ -149,6 +149,37 @@ impl TractionLaw {
         16.0 / 3.0 * self.moduli.g_series * patch.c().powi(3)
     }
 
+    /// The law's steady state under constant kinematics — rolling creep, or steady sliding: one
+    /// step so long that the relaxation has run its course (V dt/λ = 1e9), from rest. The
+    /// steady state does not depend on the step or the start (see [`Self::step`]).
+    pub fn steady(&self, kin: &ContactKinematics, patch: &Patch) -> Traction {
+        let lam = self.relaxation_lengths(patch);
+        let v = kin.rolling_speed.max(1e-12);
+        let dt = 1e9 * lam[0].max(lam[1]).max(1e-12) / v;
+        self.step(&mut BristleState::default(), kin, patch, dt)
+    }
+
+    /// How much traction the contact passes before it slips grossly: the magnitude of the
+    /// steady tangential force when it slips at `slip_speed` [m/s] in the unit direction `dir`
+    /// (rolling, lateral) while rolling at `rolling_speed` [m/s] and spinning at `spin_rate`
+    /// [rad/s] — spin takes its share of the friction budget [N].
+    pub fn capacity(
+        &self,
+        patch: &Patch,
+        rolling_speed: f64,
+        slip_speed: f64,
+        spin_rate: f64,
+        dir: [f64; 2],
+    ) -> f64 {
+        let kin = ContactKinematics {
+            slip_velocity: [slip_speed * dir[0], slip_speed * dir[1]],
+            spin_rate,
+            rolling_speed,
+        };
+        let f = self.steady(&kin, patch).force;
+        f[0].hypot(f[1])
+    }
+
     /// Advances `state` by `dt` under `kin` on `patch`, returning the traction.
     pub fn step(
         &self,
@@ -474,6 +505,36 @@ mod tests {
         assert!((fine.spin_torque - coarse.spin_torque).abs() < 1e-9 * m_max);
         // The creep force is well inside the budget: spin takes most of it.
         assert!(fine.force[0].abs() < 0.5 * f_max && fine.force[0] < 0.0);
+    }
+
+    /// Without spin the capacity at a creepage far past the linear range is Coulomb's μN; spin
+    /// takes part of the budget and lowers it; the steady state is the long-run limit of steps.
+    #[test]
+    fn capacity_is_coulomb_without_spin_and_less_with_it() {
+        let (law, patch) = setup(50.0);
+        let mu_n = law.mu * 50.0;
+        let plain = law.capacity(&patch, 1.0, 0.05, 0.0, [1.0, 0.0]);
+        assert!((plain / mu_n - 1.0).abs() < 1e-9, "{plain} vs {mu_n}");
+        let spun = law.capacity(&patch, 1.0, 0.01, 300.0, [1.0, 0.0]);
+        assert!(spun < 0.9 * mu_n && spun > 0.0, "{spun}");
+        let kin = ContactKinematics {
+            slip_velocity: [2e-5, 0.0],
+            spin_rate: 3.0,
+            rolling_speed: 0.2,
+        };
+        let mut st = BristleState::default();
+        let mut t = Traction::default();
+        for _ in 0..200_000 {
+            t = law.step(&mut st, &kin, &patch, 1e-5);
+        }
+        let s = law.steady(&kin, &patch);
+        assert!(
+            (s.force[0] - t.force[0]).abs() < 1e-6 * mu_n,
+            "{} vs {}",
+            s.force[0],
+            t.force[0]
+        );
+        assert!((s.spin_torque - t.spin_torque).abs() < 1e-6 * mu_n * patch.c());
     }
 
     proptest! {
