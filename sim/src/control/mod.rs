@@ -8,12 +8,14 @@
 //! sampled plant once per control period).
 
 pub mod lqr;
+pub mod path;
 pub mod polynomial;
 pub mod pseudolinear;
 pub mod rig_drive;
 pub mod shift;
 pub mod sordalen;
 pub mod time_scaling;
+pub mod topp;
 
 use crate::config::{Command, Configuration};
 use crate::model::chained::DomainError;
@@ -48,6 +50,11 @@ pub trait Controller {
 
     /// The constant time-scale factor S_f of (35), for a uniformly time-scaled plan.
     fn time_scale_factor(&self) -> Option<f64> {
+        None
+    }
+
+    /// What a limit-aware plan predicted of itself (after the first sample).
+    fn plan_report(&self) -> Option<topp::PlanReport> {
         None
     }
 }

@@ -12,10 +12,12 @@
 
 use crate::config::{Command, Configuration, MAX_DIM};
 use crate::control::time_scaling::{TimeScaled, TimeScaling};
+use crate::control::topp::{fastest, PathLimits, PlanReport, Timing};
 use crate::control::{ControlError, Controller};
 use crate::model::chained::{ChainedCoords, ChainedForm};
 use crate::model::jet::{factorial, Scalar};
 use nalgebra::{DMatrix, DVector};
+use std::sync::Arc;
 
 /// An open-loop input trajectory u(t) on [0, duration].
 pub trait OpenLoopPlan {
@@ -23,6 +25,15 @@ pub trait OpenLoopPlan {
     fn duration(&self) -> f64;
     /// The inputs at t ∈ [0, duration] [rad/s].
     fn inputs(&self, t: f64) -> Result<Command, ControlError>;
+    /// Where along its underlying path (in that path's own time s) the plan is at t, and how
+    /// fast: s = t, ṡ = 1 unless re-timed.
+    fn timing(&self, t: f64) -> Timing {
+        Timing {
+            s: t.clamp(0.0, self.duration()),
+            sd: 1.0,
+            sdd: 0.0,
+        }
+    }
 }
 
 /// The polynomial steering plan from z(0) to z(T).
@@ -155,6 +166,22 @@ impl OpenLoopPlan for PolynomialPlan {
     }
 }
 
+/// A plan under way: when it started, its path, and the path as timed.
+struct Started {
+    t0: f64,
+    path: PolynomialPlan,
+    timed: Box<dyn OpenLoopPlan + Send>,
+}
+
+/// A limit-aware re-timing: the mechanism's limits, the fraction of each capacity the motion may
+/// use, and the shaping window [s].
+#[derive(Clone)]
+struct Limits {
+    model: Arc<dyn PathLimits>,
+    margin: f64,
+    window_s: Option<f64>,
+}
+
 /// The open-loop steering controller of experiment A: plans a [`PolynomialPlan`] from the
 /// encoder reading at its first sample, optionally re-timed by a [`TimeScaling`], then plays
 /// the inputs back by time alone. After the plan ends it commands zero.
@@ -163,8 +190,10 @@ pub struct PolynomialSteering {
     goal: Configuration,
     t_final: f64,
     scaling: Option<TimeScaling>,
-    plan: Option<(f64, Box<dyn OpenLoopPlan + Send>)>,
+    limits: Option<Limits>,
+    plan: Option<Started>,
     scale_factor: Option<f64>,
+    report: Option<PlanReport>,
 }
 
 impl PolynomialSteering {
@@ -181,9 +210,42 @@ impl PolynomialSteering {
             goal,
             t_final,
             scaling,
+            limits: None,
             plan: None,
             scale_factor: None,
+            report: None,
         })
+    }
+
+    /// Steering to `goal` along the polynomial plan of duration `t_final`, re-timed to the
+    /// fastest rest-to-rest motion that keeps every requirement of `limits` within `margin`
+    /// (∈ (0, 1]) of its capacity ([`crate::control::topp::fastest`]), played through a
+    /// moving average of `window_s` [s] ([`crate::control::topp::Profile::shaped`]; `None`: the mechanism's slowest
+    /// mode along the path, [`crate::control::topp::slowest_period`]).
+    pub fn within_limits(
+        form: ChainedForm,
+        goal: Configuration,
+        t_final: f64,
+        limits: Arc<dyn PathLimits>,
+        margin: f64,
+        window_s: Option<f64>,
+    ) -> Result<Self, ControlError> {
+        let mut s = Self::new(form, goal, t_final, None)?;
+        s.limits = Some(Limits {
+            model: limits,
+            margin,
+            window_s,
+        });
+        Ok(s)
+    }
+}
+
+impl PolynomialSteering {
+    /// After the first sample: the planned path and the plan as timed (re-timed, if it is).
+    pub fn planned(&self) -> Option<(&PolynomialPlan, &dyn OpenLoopPlan)> {
+        self.plan
+            .as_ref()
+            .map(|p| (&p.path, p.timed.as_ref() as &dyn OpenLoopPlan))
     }
 }
 
@@ -195,32 +257,46 @@ impl Controller for PolynomialSteering {
     fn sample(&mut self, t: f64, y: &Configuration) -> Result<(), ControlError> {
         if self.plan.is_none() {
             let plan = PolynomialPlan::new(self.form, y, &self.goal, self.t_final)?;
-            let boxed: Box<dyn OpenLoopPlan + Send> = match self.scaling {
-                None => Box::new(plan),
-                Some(s) => {
-                    let scaled = TimeScaled::new(plan, s)?;
+            let timed: Box<dyn OpenLoopPlan + Send> = match (&self.limits, self.scaling) {
+                (Some(l), _) => {
+                    let planned = fastest(&plan, l.model.as_ref(), l.margin, l.window_s)
+                        .map_err(|e| ControlError::Plan(e.to_string()))?;
+                    self.report = Some(planned.report(l.margin));
+                    Box::new(TimeScaled::profiled(plan.clone(), planned.profile))
+                }
+                (None, None) => Box::new(plan.clone()),
+                (None, Some(s)) => {
+                    let scaled = TimeScaled::new(plan.clone(), s)?;
                     self.scale_factor = scaled.factor();
                     Box::new(scaled)
                 }
             };
-            self.plan = Some((t, boxed));
+            self.plan = Some(Started {
+                t0: t,
+                path: plan,
+                timed,
+            });
         }
         Ok(())
     }
 
     fn command(&self, t: f64, _y: &Configuration) -> Result<Command, ControlError> {
         match &self.plan {
-            Some((t0, plan)) if t - t0 <= plan.duration() => plan.inputs(t - t0),
+            Some(p) if t - p.t0 <= p.timed.duration() => p.timed.inputs(t - p.t0),
             _ => Ok(Command::default()),
         }
     }
 
     fn horizon(&self) -> Option<f64> {
-        self.plan.as_ref().map(|(t0, p)| t0 + p.duration())
+        self.plan.as_ref().map(|p| p.t0 + p.timed.duration())
     }
 
     fn time_scale_factor(&self) -> Option<f64> {
         self.scale_factor
+    }
+
+    fn plan_report(&self) -> Option<PlanReport> {
+        self.report
     }
 }
 

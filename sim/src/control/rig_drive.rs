@@ -41,3 +41,37 @@ impl Controller for RigDrive {
         Some(self.duration_s)
     }
 }
+
+/// The rig's drive as a path in time (s = t): α fixed, the input wheel at ρ(t), so its
+/// requirements can be planned like an arm's ([`crate::control::path::Path`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigPath {
+    /// The drive.
+    pub drive: RigDrive,
+    /// The rig's α [rad].
+    pub alpha_rad: f64,
+}
+
+impl crate::control::path::Path for RigPath {
+    fn length(&self) -> f64 {
+        self.drive.duration_s
+    }
+
+    fn point(&self, s: f64) -> crate::control::path::PathPoint {
+        let d = &self.drive;
+        let (rho, rho_dot) = if d.ramp_s > 0.0 && s < d.ramp_s {
+            (
+                d.input_speed_radps * s / d.ramp_s,
+                d.input_speed_radps / d.ramp_s,
+            )
+        } else {
+            (d.input_speed_radps, 0.0)
+        };
+        let c = self.alpha_rad.cos();
+        crate::control::path::PathPoint::new(
+            s,
+            &[(self.alpha_rad, 0.0, 0.0)],
+            (0.0, rho * c, rho_dot * c),
+        )
+    }
+}

@@ -13,9 +13,14 @@
 //!   interpolation error.
 //!
 //! max|u₁| is taken over a grid of [`GRID`] + 1 points of the plan.
+//!
+//! A third re-timing, [`TimeScaled::profiled`], plays a speed profile from time-optimal scaling
+//! against the mechanism's limits ([`crate::control::topp`]): rest to rest, s̈ constant on each
+//! grid interval.
 
 use crate::config::Command;
 use crate::control::polynomial::OpenLoopPlan;
+use crate::control::topp::{Profile, Timing};
 use crate::control::ControlError;
 
 /// Grid intervals used to find max|u₁| and to tabulate s(t′).
@@ -53,6 +58,7 @@ enum Retiming {
         s: Vec<f64>,
         rate: Vec<f64>,
     },
+    Profile(Profile),
 }
 
 impl<P: OpenLoopPlan> TimeScaled<P> {
@@ -91,11 +97,19 @@ impl<P: OpenLoopPlan> TimeScaled<P> {
         Ok(Self { plan, retiming })
     }
 
-    /// The constant factor S_f of the uniform reading (None for the saturating one).
+    /// Plays `plan` along the speed profile `profile` (of the plan's own time s).
+    pub fn profiled(plan: P, profile: Profile) -> Self {
+        Self {
+            plan,
+            retiming: Retiming::Profile(profile),
+        }
+    }
+
+    /// The constant factor S_f of the uniform reading (None for the others).
     pub fn factor(&self) -> Option<f64> {
         match &self.retiming {
             Retiming::Uniform { factor } => Some(*factor),
-            Retiming::Table { .. } => None,
+            _ => None,
         }
     }
 
@@ -103,6 +117,7 @@ impl<P: OpenLoopPlan> TimeScaled<P> {
     fn retime(&self, tp: f64) -> (f64, f64) {
         match &self.retiming {
             Retiming::Uniform { factor } => (tp / factor, 1.0 / factor),
+            Retiming::Profile(p) => p.at(tp),
             Retiming::Table { t, s, rate } => {
                 let last = t.len() - 1;
                 if tp <= 0.0 {
@@ -138,6 +153,31 @@ impl<P: OpenLoopPlan> OpenLoopPlan for TimeScaled<P> {
         match &self.retiming {
             Retiming::Uniform { factor } => self.plan.duration() * factor,
             Retiming::Table { t, .. } => t[t.len() - 1],
+            Retiming::Profile(p) => p.duration(),
+        }
+    }
+
+    fn timing(&self, t: f64) -> Timing {
+        match &self.retiming {
+            Retiming::Uniform { factor } => Timing {
+                s: (t / factor).clamp(0.0, self.plan.duration()),
+                sd: 1.0 / factor,
+                sdd: 0.0,
+            },
+            Retiming::Profile(p) => p.timing(t),
+            Retiming::Table { t: tt, rate, .. } => {
+                let (s, sd) = self.retime(t);
+                // s̈ = dσ/dt′ from the table of σ(s) by its slope in s: σ′(s) ṡ.
+                let last = tt.len() - 1;
+                let k = tt.partition_point(|&x| x <= t).clamp(1, last) - 1;
+                let ds = self.plan.duration() / GRID as f64;
+                let slope = (rate[k + 1] - rate[k]) / ds;
+                Timing {
+                    s,
+                    sd,
+                    sdd: slope * sd,
+                }
+            }
         }
     }
 

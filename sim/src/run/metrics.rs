@@ -77,6 +77,8 @@ pub struct RunSummary {
     pub max_abs_theta_deg: Vec<f64>,
     /// The uniform time-scale factor S_f, when the plan was uniformly time-scaled.
     pub time_scale_factor: Option<f64>,
+    /// What a limit-aware plan predicted of itself.
+    pub planned: Option<crate::control::topp::PlanReport>,
     /// Wall-clock time of the run loop [s].
     pub wall_s: f64,
     /// Simulated seconds per wall-clock second.
@@ -99,6 +101,7 @@ impl RunSummary {
         "max_abs_u2",
         "max_abs_theta_deg",
         "time_scale_factor",
+        "planned",
         "real_time_factor",
         "dynamic",
     ];

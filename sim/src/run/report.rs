@@ -22,6 +22,8 @@ pub struct ContactReport {
     /// Fraction of the run in gross slip: budget exhausted and slip speed above the gross-slip
     /// creepage times the rolling speed.
     pub gross_slip_fraction: f64,
+    /// When gross slip first starts [s] (None: never).
+    pub first_gross_slip_s: Option<f64>,
     /// max traction/(μN) (friction-budget use, incl. spin).
     pub max_traction_ratio: f64,
     /// max tangential force [N].

@@ -12,6 +12,7 @@
 //! | [`model`] | [`GearModel::compile`]: everything constant — geometry, masses, laws, placement |
 //! | [`contact`] | the contact model every contact shares, compiled once |
 //! | [`chain`] | the links as a planar chain: pose, mass matrix, velocity terms |
+//! | [`demand`] | what a planned motion asks of the mechanism: inverse dynamics along a path |
 //! | [`laws`] | springs, shafts, servos, the rig's load: force, energy, stiffness |
 //! | [`state`] | [`State`]: the integrated state only (`Clone`) |
 //! | [`stepper`] | the [`Stepper`] interface |
@@ -30,10 +31,13 @@
 
 pub mod chain;
 pub mod contact;
+pub mod demand;
 pub mod exact;
+pub mod feasibility;
 pub mod guard;
 pub mod implicit;
 pub mod laws;
+pub mod limits;
 pub mod model;
 pub mod params;
 pub mod plant;

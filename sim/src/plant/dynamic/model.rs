@@ -180,6 +180,9 @@ pub struct GearModel {
     pub links: Vec<MassProperties>,
     /// The links as a planar chain, each carrying its wheels and tips.
     pub chain: PlanarChain,
+    /// The same chain with each gear's ball aboard too (at the joint it sits on, turning with
+    /// the output link): what a planned motion must move ([`super::demand`]).
+    pub chain_with_balls: PlanarChain,
     /// Each gear's geometry.
     pub gears: Vec<GearGeometry>,
     /// Each gear's bodies at t = 0.
@@ -263,7 +266,8 @@ impl GearModel {
             damping_n_s_per_m: p.gear.spring_damping_n_s_per_m,
             spacer_m,
         };
-        let chain = Self::chain(p, &masses);
+        let chain = Self::chain(p, &masses, false);
+        let chain_with_balls = Self::chain(p, &masses, true);
         let mut pose0 = ChainPose::default();
         chain.pose(&theta0, &mut pose0);
 
@@ -377,6 +381,7 @@ impl GearModel {
             }),
             links,
             chain,
+            chain_with_balls,
             bodies: body_list(p, m),
             gears,
             placement,
@@ -430,7 +435,7 @@ impl GearModel {
     /// gear i+1, each at its axle (a tip and its wheel slide together). The wheel axles are
     /// horizontal and the links turn about z, so a wheel's spin and its link's rotation do not
     /// couple through inertia.
-    fn chain(p: &DynamicParams, k: &Masses) -> PlanarChain {
+    fn chain(p: &DynamicParams, k: &Masses, balls: bool) -> PlanarChain {
         let m = p.joints();
         let d = p.gear.ball_radius_m + p.gear.wheel_radius_m;
         let wi = k.wheel.principal_inertia();
@@ -447,6 +452,9 @@ impl GearModel {
                     mp += wheel_at(c);
                 }
                 mp += MassProperties::new(ns * d, k.m_wheel + k.m_tip, wi);
+            }
+            if balls && link >= 1 && link <= m {
+                mp += MassProperties::new(Vector::ZERO, k.m_ball, Vector::splat(k.i_ball));
             }
             if link < m {
                 // Gear link+1's centre is at this link's far end (or the base origin).

@@ -175,6 +175,7 @@ impl Recorder {
                     st.slip_time_s += dt;
                     if o.gross {
                         st.gross_time_s += dt;
+                        r.first_gross_slip_s.get_or_insert(st.time_s);
                     }
                 }
                 r.max_traction_ratio = r.max_traction_ratio.max(o.utilisation);
