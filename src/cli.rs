@@ -25,6 +25,13 @@ pub enum Command {
         after_help = "Examples:\n  nhsim run paper/sim1\n  nhsim run paper/expA --plot expA.png\n  nhsim run scenes/builtin/paper/sim3.toml --out /tmp/sim3 --json"
     )]
     Run(RunArgs),
+    /// What a scene's motion asks of the mechanism against what it can pass — per gear and
+    /// contact the worst required/available traction, per motor torque and speed against its
+    /// limits, and a verdict — without running the dynamics.
+    #[command(
+        after_help = "Exit status: 0 whatever the verdict (the verdict is the answer); 2 for a scene that cannot be assessed.\n\nExamples:\n  nhsim plan paper/sim1\n  nhsim plan paper/proto4-limits --plot margins.png\n  nhsim plan gear/rig-loaded --json"
+    )]
+    Plan(PlanArgs),
     /// Run scenes that carry [expect] entries and compare; exit 1 on any FAIL.
     #[command(after_help = "Examples:\n  nhsim check\n  nhsim check paper/sim1 paper/expA")]
     Check(CheckArgs),
@@ -133,6 +140,19 @@ pub struct RunArgs {
     /// Logging rate for the viewer [Hz of simulated time].
     #[arg(long, value_name = "HZ", default_value_t = 100.0)]
     pub log_rate: f64,
+}
+
+/// `nhsim plan`.
+#[derive(Debug, Args)]
+pub struct PlanArgs {
+    /// A shipped scene name (see `nhsim scenes`) or a path to a .toml file.
+    pub scene: String,
+    /// Print the report as JSON only.
+    #[arg(long)]
+    pub json: bool,
+    /// Draw required/available against time, per gear and motor, to this PNG file.
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
 }
 
 /// `nhsim check`.

@@ -9,6 +9,7 @@ fn main() {
     let result = match cli.command {
         Command::Run(a) => nhsim::cmd::run::main(a),
         Command::Check(a) => nhsim::cmd::check::main(a),
+        Command::Plan(a) => nhsim::cmd::plan::main(a),
         Command::Sweep(a) => nhsim::cmd::sweep::main(a),
         Command::SweepMerge(a) => nhsim::cmd::sweep::merge(a),
         Command::Scenes => nhsim::cmd::scenes::main(),

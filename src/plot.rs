@@ -264,7 +264,9 @@ struct SweepPanel {
 }
 
 /// Draws a design study (`sweep.png`): gross-slip fraction, error index E (for the test rig:
-/// the log of its ratio error), minimum shear margin and peak output-wheel torque against the preload axis (or the first numeric axis), one line
+/// the log of its ratio error), minimum shear margin and peak output-wheel torque (for a
+/// limit-aware plan: the planned motion's duration) against the preload axis (or the first
+/// numeric axis), one line
 /// per combination of the other axes, the recommended value as a dashed vertical line.
 /// Returns false, drawing nothing, when no axis is numeric.
 pub fn draw_sweep(
@@ -310,6 +312,11 @@ pub fn draw_sweep(
             .and_then(|m| m.dynamic.as_ref())
             .is_some_and(|d| d.rig_ratio_error.is_some())
     });
+    let timed = records.iter().any(|r| {
+        r.metrics
+            .as_ref()
+            .is_some_and(|m| m.planned_duration_s.is_some())
+    });
     let panels = [
         SweepPanel {
             y_label: "gross-slip fraction (max over contacts)",
@@ -345,10 +352,18 @@ pub fn draw_sweep(
             },
             reference: sf.map(|s| (format!("safety factor {s}"), s)),
         },
-        SweepPanel {
-            y_label: "peak output-wheel torque [N·m]",
-            value: |m| m.dynamic.as_ref().map(|d| d.max_transmitted_torque_n_m),
-            reference: None,
+        if timed {
+            SweepPanel {
+                y_label: "planned motion duration [s]",
+                value: |m| m.planned_duration_s,
+                reference: None,
+            }
+        } else {
+            SweepPanel {
+                y_label: "peak output-wheel torque [N·m]",
+                value: |m| m.dynamic.as_ref().map(|d| d.max_transmitted_torque_n_m),
+                reference: None,
+            }
         },
     ];
     let xs: Vec<f64> = plan.axes[xi]

@@ -26,7 +26,19 @@ pub const BUILTIN: &[(&str, &str)] = &[
         "gear/rig-overpreload",
         include_str!("../builtin/gear/rig-overpreload.toml"),
     ),
+    (
+        "gear/rig-ramp",
+        include_str!("../builtin/gear/rig-ramp.toml"),
+    ),
+    (
+        "gear/rig-ramp-reverse",
+        include_str!("../builtin/gear/rig-ramp-reverse.toml"),
+    ),
     ("paper/sim1", include_str!("../builtin/paper/sim1.toml")),
+    (
+        "paper/sim1-limits",
+        include_str!("../builtin/paper/sim1-limits.toml"),
+    ),
     ("paper/expA", include_str!("../builtin/paper/expA.toml")),
     (
         "paper/expA-dynamic",
@@ -47,6 +59,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ),
     ("paper/sim4", include_str!("../builtin/paper/sim4.toml")),
     ("paper/proto4", include_str!("../builtin/paper/proto4.toml")),
+    (
+        "paper/proto4-limits",
+        include_str!("../builtin/paper/proto4-limits.toml"),
+    ),
 ];
 
 /// The path a shipped scene has in the repository (what error messages name).

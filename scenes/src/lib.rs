@@ -17,5 +17,5 @@ mod validate;
 
 pub use builtin::{load, read_source, SceneSource, BUILTIN};
 pub use error::SceneError;
-pub use run::{Run, RunError};
+pub use run::{PlanAssessment, Run, RunError};
 pub use scene::{ArmSetup, Check, Expectation, Scene};

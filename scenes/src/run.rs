@@ -2,18 +2,23 @@
 //! the kinematic plant), the control law, the run's time step and length — and the run itself,
 //! summarised as `summary.json` holds it.
 
-use crate::schema::{ControllerSpec, PlantKind, ScalingMode};
+use crate::scene::ArmSetup;
+use crate::schema::{ControllerSpec, PlantKind, PolynomialSpec, ScalingMode, DEFAULT_MARGIN};
 use crate::Scene;
 use nhsim_sim::control::polynomial::PolynomialSteering;
 use nhsim_sim::control::pseudolinear::{lqr_gains, Pseudolinear};
+use nhsim_sim::control::rig_drive::{RigDrive, RigPath};
 use nhsim_sim::control::sordalen::{Sordalen, SordalenGains};
 use nhsim_sim::control::time_scaling::TimeScaling;
+use nhsim_sim::control::topp::{PlanReport, Timing};
 use nhsim_sim::model::chained::ChainedForm;
+use nhsim_sim::plant::dynamic::feasibility::{Assess, Assessment, FeasibilityReport};
 use nhsim_sim::plant::dynamic::{GearPlant, Integrator};
 use nhsim_sim::plant::kinematic::KinematicPlant;
 use nhsim_sim::run::metrics::{error_index_deg, RunMetrics, RunSummary};
 use nhsim_sim::run::{run, Observer, RunSpec};
 use nhsim_sim::{Configuration, ControlError, Controller, Plant};
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Why a scene could not be run.
@@ -26,6 +31,21 @@ pub enum RunError {
     /// The simulation stopped with an error (unstable, the controller failed).
     #[error("{0}")]
     Sim(String),
+}
+
+/// A scene's motion assessed against the mechanism's limits ([`Scene::assess_plan`]).
+#[derive(Debug, Clone)]
+pub struct PlanAssessment {
+    /// The law whose motion it is.
+    pub law: &'static str,
+    /// How it is timed (unscaled, uniform, saturating, limits, the rig's ramp).
+    pub timing: String,
+    /// The report.
+    pub report: FeasibilityReport,
+    /// Every sample (for plots).
+    pub assessment: Assessment,
+    /// What a limit-aware planner reported of it.
+    pub planner: Option<PlanReport>,
 }
 
 /// A run ready to go: plant, controller and time stepping.
@@ -168,9 +188,122 @@ impl Scene {
             max_abs_u2: metrics.max_abs_u2,
             max_abs_theta_deg: deg(&metrics.max_abs_theta),
             time_scale_factor: controller.time_scale_factor(),
+            planned: controller.plan_report(),
             wall_s: outcome.wall_s,
             real_time_factor: outcome.duration_s / outcome.wall_s.max(1e-12),
             dynamic: model.dynamic_report(),
+        })
+    }
+
+    /// The polynomial steering law of `p` for `arm`, with its time scaling.
+    fn polynomial(
+        &self,
+        arm: &ArmSetup,
+        p: &PolynomialSpec,
+    ) -> Result<PolynomialSteering, ControlError> {
+        let form = ChainedForm::new(arm.gears);
+        let Some(t) = p.time_scaling.as_ref() else {
+            return PolynomialSteering::new(form, arm.target, p.duration_s, None);
+        };
+        // Validation gave uniform and saturating their limit.
+        let u1_max = t.u1_max_radps.unwrap_or(f64::INFINITY);
+        match t.mode {
+            ScalingMode::Uniform => PolynomialSteering::new(
+                form,
+                arm.target,
+                p.duration_s,
+                Some(TimeScaling::Uniform { u1_max }),
+            ),
+            ScalingMode::Saturating => PolynomialSteering::new(
+                form,
+                arm.target,
+                p.duration_s,
+                Some(TimeScaling::Saturating { u1_max }),
+            ),
+            ScalingMode::Limits => PolynomialSteering::within_limits(
+                form,
+                arm.target,
+                p.duration_s,
+                Arc::new(self.model.clone()),
+                t.margin.unwrap_or(DEFAULT_MARGIN),
+                t.shaping_s,
+            ),
+        }
+    }
+
+    /// Assesses the scene's motion against the mechanism's limits without running the
+    /// dynamics: the open-loop plan as timed (or the rig's drive), planned from the initial
+    /// configuration ([`GearModel::assess`]).
+    pub fn assess_plan(&self) -> Result<PlanAssessment, RunError> {
+        let input = |e: String| RunError::Input(format!("{}: {e}", self.file));
+        let Some(arm) = &self.arm else {
+            let r = self
+                .model
+                .params
+                .rig
+                .expect("a scene without an arm is a rig");
+            let path = RigPath {
+                drive: RigDrive {
+                    input_speed_radps: r.input_speed_radps,
+                    ramp_s: r.ramp_s,
+                    duration_s: self.duration_s.unwrap_or(0.0),
+                },
+                alpha_rad: r.alpha_rad,
+            };
+            let d = path.drive.duration_s;
+            let timing = |t: f64| Timing {
+                s: t.clamp(0.0, d),
+                sd: 1.0,
+                sdd: 0.0,
+            };
+            // The rig's drive starts from rest by its ramp and runs on at its end: no velocity
+            // step to assess.
+            let opts = Assess {
+                rigid: true,
+                stops: false,
+            };
+            let assessment = self.model.assess_with(&path, &|t| timing(t), d, opts);
+            return Ok(PlanAssessment {
+                law: "rig_drive",
+                timing: "ramp".into(),
+                report: assessment.report(),
+                assessment,
+                planner: None,
+            });
+        };
+        let ControllerSpec::Polynomial(p) = &arm.controller else {
+            let law = match &arm.controller {
+                ControllerSpec::Sordalen(_) => "sordalen",
+                _ => "pseudolinear",
+            };
+            return Err(input(format!(
+                "controller.{law}: `nhsim plan` assesses open-loop plans (controller.polynomial) and rigs; a feedback law's motion depends on the plant — run it with `nhsim run`"
+            )));
+        };
+        let mut law = self
+            .polynomial(arm, p)
+            .map_err(|e| input(format!("controller: {e}")))?;
+        law.sample(0.0, &arm.initial)
+            .map_err(|e| input(format!("controller: {e}")))?;
+        let (path, timed) = law.planned().expect("planned at its first sample");
+        let timing = match p.time_scaling.as_ref().map(|t| t.mode) {
+            None => "unscaled".to_string(),
+            Some(ScalingMode::Uniform) => format!(
+                "uniform (S_f = {:.4})",
+                law.time_scale_factor().unwrap_or(1.0)
+            ),
+            Some(ScalingMode::Saturating) => "saturating".into(),
+            Some(ScalingMode::Limits) => "limits".into(),
+        };
+        let assessment = self
+            .model
+            .assess(path, &|t| timed.timing(t), timed.duration());
+        Ok(PlanAssessment {
+            law: "polynomial",
+            timing,
+            report: assessment.report(),
+            assessment,
+            planner: law.plan_report(),
         })
     }
 
@@ -190,22 +323,7 @@ impl Scene {
         };
         let form = ChainedForm::new(arm.gears);
         Ok(match &arm.controller {
-            ControllerSpec::Polynomial(p) => {
-                let scaling = p.time_scaling.as_ref().map(|t| match t.mode {
-                    ScalingMode::Uniform => TimeScaling::Uniform {
-                        u1_max: t.u1_max_radps,
-                    },
-                    ScalingMode::Saturating => TimeScaling::Saturating {
-                        u1_max: t.u1_max_radps,
-                    },
-                });
-                Box::new(PolynomialSteering::new(
-                    form,
-                    arm.target,
-                    p.duration_s,
-                    scaling,
-                )?)
-            }
+            ControllerSpec::Polynomial(p) => Box::new(self.polynomial(arm, p)?),
             ControllerSpec::Sordalen(p) => Box::new(Sordalen::new(
                 form,
                 &arm.target,

@@ -149,17 +149,30 @@ pub enum ScalingMode {
     Uniform,
     /// Slow down only where |u₁| would exceed the limit.
     Saturating,
+    /// Re-time the path to the fastest rest-to-rest motion that keeps every contact's
+    /// traction and every motor's torque and speed within `margin` of its capacity.
+    Limits,
 }
 
-/// `time_scaling = { mode, u1_max_radps }`.
+/// `time_scaling = { mode, u1_max_radps }` (uniform, saturating) or
+/// `time_scaling = { mode = "limits", margin }`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimeScalingSpec {
     /// Which reading.
     pub mode: ScalingMode,
-    /// Limit on |u₁| [rad/s].
-    pub u1_max_radps: f64,
+    /// Limit on |u₁| [rad/s] (uniform and saturating).
+    pub u1_max_radps: Option<f64>,
+    /// Fraction of each capacity the motion may use, in (0, 1] (limits; default
+    /// [`DEFAULT_MARGIN`]).
+    pub margin: Option<f64>,
+    /// Length of the moving average that shapes the re-timed motion [s] (limits; default: the
+    /// period of the arm's slowest passive-joint mode).
+    pub shaping_s: Option<f64>,
 }
+
+/// The fraction of each capacity a limit-aware motion may use unless the scene says otherwise.
+pub const DEFAULT_MARGIN: f64 = 0.8;
 
 /// `[controller.sordalen]`.
 #[derive(Debug, Clone, Deserialize)]

@@ -3,6 +3,7 @@
 
 pub mod check;
 pub mod contact;
+pub mod plan;
 pub mod run;
 pub mod scenes;
 pub mod sweep;

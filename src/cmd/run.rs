@@ -188,6 +188,16 @@ pub fn print_human(s: &RunSummary) {
     if let Some(f) = s.time_scale_factor {
         println!("scaling   uniform time scale S_f = {f:.4}");
     }
+    if let Some(p) = &s.planned {
+        println!(
+            "planned   {:.3} s within {:.0} % of every capacity (shaped over {:.3} s); predicted peak use {:.1} %, min margin {:.1} %",
+            p.duration_s,
+            100.0 * p.margin,
+            p.window_s,
+            100.0 * p.peak_use,
+            100.0 * p.min_margin
+        );
+    }
     println!(
         "final θ   {} deg   (target {})",
         list(&s.final_theta_deg),

@@ -49,9 +49,11 @@ pub const FIELDS: &[Field] = &[
     f("controller.polynomial.duration_s", Number),
     f(
         "controller.polynomial.time_scaling.mode",
-        Choice(&["uniform", "saturating"]),
+        Choice(&["uniform", "saturating", "limits"]),
     ),
     f("controller.polynomial.time_scaling.u1_max_radps", Number),
+    f("controller.polynomial.time_scaling.margin", Number),
+    f("controller.polynomial.time_scaling.shaping_s", Number),
     f("controller.sordalen.period_s", Number),
     f("controller.sordalen.lambda", NumberList),
     f("controller.sordalen.kappa", Number),

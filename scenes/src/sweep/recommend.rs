@@ -1,5 +1,8 @@
-//! The recommended preload: the smallest swept preload whose run shows no gross slip and keeps
-//! the subsurface shear margin (strength / τ_max) at least the scene's safety factor.
+//! The recommended preload: among the swept preloads whose run shows no gross slip and keeps
+//! the subsurface shear margin (strength / τ_max) at least the scene's safety factor, the
+//! smallest — or, when the cases were timed by the limit-aware planner, the one with the
+//! shortest planned motion (ties to the smaller preload): the fastest arm within the shear
+//! margin.
 
 use super::plan::{Plan, Value};
 use super::record::{CaseRecord, Status};
@@ -60,6 +63,9 @@ pub struct Choice {
     pub max_gross_slip_fraction: f64,
     /// Its error index [deg].
     pub error_index_deg: f64,
+    /// Its planned motion's duration, for a limit-aware plan [s].
+    #[serde(default)]
+    pub planned_duration_s: Option<f64>,
 }
 
 /// The recommendation for one combination of the other axes' values.
@@ -217,8 +223,22 @@ pub fn recommend(plan: &Plan, records: &[CaseRecord], criteria: Criteria) -> Rec
         if no_contacts {
             why.push("the kinematic plant has no contacts to judge (run the dynamic plant)".into());
         }
-        let (recommended, reason) = match verdicts.iter().find(|(_, v, _)| *v == Verdict::Qualifies)
-        {
+        let planned = |r: &CaseRecord| r.metrics.as_ref().and_then(|m| m.planned_duration_s);
+        let timed = verdicts.iter().any(|(_, _, r)| planned(r).is_some());
+        // Ascending preload: `min_by` keeps the first of equal durations, the smaller preload.
+        let best = if timed {
+            verdicts
+                .iter()
+                .filter(|(_, v, _)| *v == Verdict::Qualifies)
+                .min_by(|a, b| {
+                    let da = planned(a.2).unwrap_or(f64::INFINITY);
+                    let db = planned(b.2).unwrap_or(f64::INFINITY);
+                    da.total_cmp(&db)
+                })
+        } else {
+            verdicts.iter().find(|(_, v, _)| *v == Verdict::Qualifies)
+        };
+        let (recommended, reason) = match best {
             Some((x, _, r)) => {
                 let d = r
                     .metrics
@@ -232,10 +252,15 @@ pub fn recommend(plan: &Plan, records: &[CaseRecord], criteria: Criteria) -> Rec
                     min_shear_margin: d.min_shear_margin,
                     max_gross_slip_fraction: d.max_gross_slip_fraction,
                     error_index_deg: r.metrics.as_ref().map_or(f64::NAN, |m| m.error_index_deg),
+                    planned_duration_s: planned(r),
                 };
                 let below: Vec<String> = why.clone();
+                let which = match planned(r) {
+                    Some(t) if timed => format!("gives the shortest planned motion ({t:.3} s)"),
+                    _ => "is the smallest swept value".to_string(),
+                };
                 let reason = format!(
-                    "{x} {unit} is the smallest swept value with gross-slip fraction {:.3} ≤ {} and shear margin {:.3} ≥ safety factor {}{}",
+                    "{x} {unit} {which} with gross-slip fraction {:.3} ≤ {} and shear margin {:.3} ≥ safety factor {}{}",
                     d.max_gross_slip_fraction,
                     criteria.max_slip_fraction,
                     d.min_shear_margin,

@@ -46,6 +46,13 @@ pub struct CaseMetrics {
     pub max_abs_u1: f64,
     /// max |u₂| [rad/s].
     pub max_abs_u2: f64,
+    /// The limit-aware planner's motion duration [s] (`time_scaling.mode = "limits"` only).
+    #[serde(default)]
+    pub planned_duration_s: Option<f64>,
+    /// The planner's smallest predicted margin 1 − required/available over every contact and
+    /// motor (`limits` mode only).
+    #[serde(default)]
+    pub planner_min_margin: Option<f64>,
     /// The dynamic plant's figures (absent on the kinematic plant).
     pub dynamic: Option<DynamicMetrics>,
 }
@@ -138,6 +145,8 @@ impl CaseMetrics {
             steps: s.steps as u64,
             max_abs_u1: s.max_abs_u1,
             max_abs_u2: s.max_abs_u2,
+            planned_duration_s: s.planned.as_ref().map(|p| p.duration_s),
+            planner_min_margin: s.planned.as_ref().map(|p| p.min_margin),
             dynamic,
         }
     }
@@ -230,6 +239,8 @@ pub const METRIC_COLUMNS: &[&str] = &[
     "max_abs_u2",
     "duration_s",
     "steps",
+    "planned_duration_s",
+    "planner_min_margin",
 ];
 
 /// `sweep.csv`: a header, then one row per record in case order. Columns: `case`, the swept
@@ -293,6 +304,8 @@ pub fn table_csv(plan: &Plan, records: &[CaseRecord]) -> String {
                 row.push(num(m.max_abs_u2));
                 row.push(num(m.duration_s));
                 row.push(m.steps.to_string());
+                row.push(m.planned_duration_s.map(num).unwrap_or_default());
+                row.push(m.planner_min_margin.map(num).unwrap_or_default());
                 for c in &contacts {
                     row.push(
                         d.and_then(|d| d.contact_slip_fraction.iter().find(|(n, _)| n == c))

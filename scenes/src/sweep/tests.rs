@@ -187,6 +187,8 @@ fn record(index: usize, preload: f64, slip: f64, margin: f64, status: Status) ->
             steps: 10,
             max_abs_u1: 0.0,
             max_abs_u2: 0.0,
+            planned_duration_s: None,
+            planner_min_margin: None,
             dynamic: Some(record::DynamicMetrics {
                 preload_n: preload,
                 max_gross_slip_fraction: slip,
@@ -242,6 +244,48 @@ fn recommendation_is_the_smallest_qualifying_preload() {
     assert!(none.summary.contains("no recommended dynamic.preload_n"));
     let q = Plan::new(vec![axis("dynamic.mu=0.1")]).unwrap();
     assert!(recommend(&q, &[], c).axis.is_none());
+}
+
+/// With planned durations the recommendation is the qualifying case with the shortest motion
+/// (not the smallest preload), still subject to slip and the shear margin.
+#[test]
+fn a_limit_aware_study_recommends_the_fastest_qualifying_preload() {
+    let p = Plan::new(vec![axis("dynamic.preload_n=10:50:10")]).unwrap();
+    let c = Criteria {
+        max_slip_fraction: 0.001,
+    };
+    let timed = |i: usize, preload: f64, margin: f64, t: f64| {
+        let mut r = record(i, preload, 0.0, margin, Status::Ok);
+        let m = r.metrics.as_mut().unwrap();
+        m.planned_duration_s = Some(t);
+        m.planner_min_margin = Some(0.2);
+        r
+    };
+    let rs = vec![
+        timed(0, 10.0, 2.0, 12.0),
+        timed(1, 20.0, 1.8, 9.0),
+        timed(2, 30.0, 1.5, 8.0),
+        timed(3, 40.0, 1.3, 8.0),
+        // Fastest, but over the shear limit.
+        timed(4, 50.0, 1.1, 7.0),
+    ];
+    let r = recommend(&p, &rs, c);
+    let g = &r.groups[0];
+    let chosen = g.recommended.as_ref().unwrap();
+    assert_eq!(chosen.value, 30.0, "{}", g.reason);
+    assert_eq!(chosen.planned_duration_s, Some(8.0));
+    assert!(
+        g.reason.contains("shortest planned motion (8.000 s)"),
+        "{}",
+        g.reason
+    );
+    let t = table_csv(&p, &rs);
+    let head: Vec<&str> = t.lines().next().unwrap().split(',').collect();
+    let col = head
+        .iter()
+        .position(|h| *h == "planned_duration_s")
+        .unwrap();
+    assert_eq!(t.lines().nth(3).unwrap().split(',').nth(col), Some("8"));
 }
 
 #[test]

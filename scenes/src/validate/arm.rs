@@ -4,7 +4,7 @@
 use super::Validator;
 use crate::error::SceneError;
 use crate::scene::ArmSetup;
-use crate::schema::{ControllerSpec, ManipulatorSpec, TargetSpec};
+use crate::schema::{ControllerSpec, ManipulatorSpec, ScalingMode, TargetSpec, DEFAULT_MARGIN};
 use nhsim_sim::model::kinematics::{GearConstants, GearTrain};
 use nhsim_sim::{Configuration, MAX_JOINTS, MIN_JOINTS};
 
@@ -98,7 +98,48 @@ pub(crate) fn arm(
                 ));
             }
             if let Some(ts) = &p.time_scaling {
-                v.positive(&format!("{f}.time_scaling.u1_max_radps"), ts.u1_max_radps)?;
+                let g = format!("{f}.time_scaling");
+                match (ts.mode, ts.u1_max_radps, ts.margin) {
+                    (ScalingMode::Uniform | ScalingMode::Saturating, Some(u), None) => {
+                        v.positive(&format!("{g}.u1_max_radps"), u)?;
+                        if ts.shaping_s.is_some() {
+                            return Err(v.err(
+                                &format!("{g}.shaping_s"),
+                                "belongs to mode = \"limits\" only",
+                            ));
+                        }
+                    }
+                    (ScalingMode::Uniform | ScalingMode::Saturating, None, _) => {
+                        return Err(v.err(
+                            &format!("{g}.u1_max_radps"),
+                            "missing: the uniform and saturating readings need the limit on |u₁| [rad/s] (> 0)",
+                        ))
+                    }
+                    (ScalingMode::Uniform | ScalingMode::Saturating, Some(_), Some(_)) => {
+                        return Err(v.err(
+                            &format!("{g}.margin"),
+                            "belongs to mode = \"limits\" only (the uniform and saturating readings limit |u₁| by `u1_max_radps`)",
+                        ))
+                    }
+                    (ScalingMode::Limits, Some(_), _) => {
+                        return Err(v.err(
+                            &format!("{g}.u1_max_radps"),
+                            "not used by mode = \"limits\": the motors' speed limits come from [dynamic.motors]; give `margin` in (0, 1]",
+                        ))
+                    }
+                    (ScalingMode::Limits, None, m) => {
+                        let m = m.unwrap_or(DEFAULT_MARGIN);
+                        if !(m > 0.0 && m <= 1.0) {
+                            return Err(v.err(
+                                &format!("{g}.margin"),
+                                format!("{m} is outside the allowed range (0, 1]: the fraction of each capacity the motion may use"),
+                            ));
+                        }
+                        if let Some(w) = ts.shaping_s {
+                            v.range(&format!("{g}.shaping_s"), w, 0.0, 60.0, true)?;
+                        }
+                    }
+                }
             }
         }
         ControllerSpec::Sordalen(p) => {

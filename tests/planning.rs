@@ -1,0 +1,253 @@
+//! Planning against the mechanism's limits: the feasibility report's predictions against what
+//! the dynamic plant does, the limit-aware time scaling's motions on both plants, and the bad
+//! input `nhsim plan` and the `limits` mode refuse. Long runs: the suite is built optimised.
+
+use assert_cmd::Command;
+use nhsim::cmd::simulate;
+use nhsim_scenes::builtin::{builtin_path, BUILTIN};
+use nhsim_scenes::schema::PlantKind;
+use nhsim_scenes::{PlanAssessment, Scene};
+use nhsim_sim::plant::dynamic::feasibility::Verdict;
+use nhsim_sim::run::metrics::RunSummary;
+
+fn src(name: &str) -> &'static str {
+    BUILTIN.iter().find(|(n, _)| *n == name).unwrap().1
+}
+
+fn scene_from(name: &str, text: &str) -> Scene {
+    Scene::parse(name, &builtin_path(name), text).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn scene(name: &str) -> Scene {
+    scene_from(name, src(name))
+}
+
+fn plan(name: &str) -> PlanAssessment {
+    scene(name)
+        .assess_plan()
+        .unwrap_or_else(|e| panic!("{e:?}"))
+}
+
+fn run(name: &str, plant: PlantKind) -> RunSummary {
+    simulate(&scene(name), plant, &mut []).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// (first gross-slip time, gear, contact name) over the run's contacts, earliest first.
+fn first_gross_slip(s: &RunSummary) -> Option<(f64, usize, String)> {
+    let d = s.dynamic.as_ref().unwrap();
+    d.gears
+        .iter()
+        .enumerate()
+        .flat_map(|(g, gear)| {
+            gear.contacts
+                .iter()
+                .filter_map(move |c| c.first_gross_slip_s.map(|t| (t, g, c.name.clone())))
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+}
+
+/// (predicted onset, gear, contact name) over the plan's contacts, earliest first.
+fn predicted_onset(p: &PlanAssessment) -> Option<(f64, usize, String)> {
+    p.report
+        .gears
+        .iter()
+        .enumerate()
+        .flat_map(|(g, gear)| {
+            gear.iter()
+                .filter_map(move |c| c.onset_s.map(|t| (t, g, c.name.to_string())))
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+}
+
+/// The rig's output wheel under the load ramp: the plan, from the traction law at the wedge-
+/// loaded normal force, predicts the instant the dynamic plant starts to slip grossly, within
+/// 10 ms (two of the plant's trace samples), turning either way; reversed it slips earlier.
+#[test]
+fn rig_ramp_onset_of_gross_slip_is_predicted_within_10_ms_both_ways() {
+    let mut onsets = vec![];
+    for name in ["gear/rig-ramp", "gear/rig-ramp-reverse"] {
+        let p = plan(name);
+        assert_eq!(p.report.verdict, Verdict::Slips, "{name}");
+        let (tp, gp, cp) = predicted_onset(&p).expect("an onset");
+        let (ta, ga, ca) = first_gross_slip(&run(name, PlantKind::Dynamic)).expect("gross slip");
+        assert_eq!((gp, cp.as_str()), (0, "OW1"), "{name}: predicted at {cp}");
+        assert_eq!(
+            (ga, ca.as_str()),
+            (0, "OW1"),
+            "{name}: plant slipped at {ca}"
+        );
+        assert!(
+            (tp - ta).abs() < 0.01,
+            "{name}: predicted {tp} s, plant {ta} s"
+        );
+        onsets.push(ta);
+    }
+    // The wedge unloads OW₁ turning backwards: 0.600 s forward against 0.525 s reversed.
+    assert!(onsets[1] < onsets[0] - 0.05, "{onsets:?}");
+}
+
+/// Simulation 1 unscaled: the plan says gear 1's output wheel OW₂ slips within its first 0.1 s
+/// (u₁ steps to 1.33 rad/s at t = 0); the dynamic plant slips there too and misses by > 5°.
+#[test]
+fn sim1_unscaled_is_predicted_to_slip_at_gear_1_ow2_and_does() {
+    let p = plan("paper/sim1");
+    assert_eq!(p.report.verdict, Verdict::Slips);
+    let ow2 = &p.report.gears[0][3];
+    assert_eq!(ow2.name, "OW2");
+    let onset = ow2.onset_s.expect("OW2 predicted to slip");
+    assert!(onset < 0.1, "predicted onset {onset} s");
+    let s = run("paper/sim1", PlantKind::Dynamic);
+    let d = s.dynamic.as_ref().unwrap();
+    let plant_ow2 = d.gears[0].contacts[3]
+        .first_gross_slip_s
+        .expect("OW2 slips");
+    assert!(plant_ow2 < 0.1, "plant OW2 slips from {plant_ow2} s");
+    assert!(s.error_index_deg > 5.0, "E = {}", s.error_index_deg);
+}
+
+/// Experiment A (uniform scaling): no contact is predicted to pass its capacity, and the plant
+/// has no gross slip; the velocity step at t = 0 is predicted to saturate the motors, and the
+/// plant's motors saturate.
+#[test]
+fn experiment_a_is_predicted_to_saturate_without_slip_and_does() {
+    let p = plan("paper/expA");
+    assert_eq!(p.report.verdict, Verdict::Saturates);
+    assert!(predicted_onset(&p).is_none());
+    assert!(!p.report.velocity_steps.is_empty());
+    let s = run("paper/expA", PlantKind::Dynamic);
+    let d = s.dynamic.as_ref().unwrap();
+    assert!(first_gross_slip(&s).is_none(), "{:?}", first_gross_slip(&s));
+    assert!(d.torque_saturated);
+}
+
+/// The limit-aware scaling keeps simulation 1's path: on the kinematic plant the target is
+/// reached to the polynomial law's accuracy, in a motion well under the paper's 22 s, that the
+/// plan predicts to execute, at a peak use within its margin.
+#[test]
+fn sim1_limits_keeps_the_path_and_is_predicted_to_execute() {
+    let p = plan("paper/sim1-limits");
+    assert_eq!(
+        p.report.verdict,
+        Verdict::Executes,
+        "{:?}",
+        p.report.findings
+    );
+    let planner = p.planner.as_ref().expect("a planner report");
+    assert!((planner.margin - 0.8).abs() < 1e-12);
+    assert!(planner.duration_s < 11.0, "{} s", planner.duration_s);
+    assert!(planner.duration_s > 1.0, "{} s", planner.duration_s);
+    assert!(p.report.peak_ratio <= 1.0, "{}", p.report.peak_ratio);
+    let k = run("paper/sim1-limits", PlantKind::Kinematic);
+    assert!(k.error_index_deg < 1e-6, "E = {}", k.error_index_deg);
+    assert!((k.duration_s - planner.duration_s).abs() < 1e-3 + k.duration_s * 1e-3);
+}
+
+/// A tighter margin gives a slower motion (the capacities scale the bound on ṡ²).
+#[test]
+fn a_tighter_margin_gives_a_longer_motion() {
+    let name = "paper/sim1-limits";
+    let tight = src(name).replace("margin = 0.8", "margin = 0.4");
+    let slow = scene_from(name, &tight).assess_plan().unwrap();
+    let fast = plan(name);
+    let (ts, tf) = (
+        slow.planner.unwrap().duration_s,
+        fast.planner.unwrap().duration_s,
+    );
+    // Under a pure acceleration limit the duration goes as 1/√margin: 1.41×.
+    assert!(
+        ts > 1.2 * tf && ts < 2.2 * tf,
+        "{ts} s at 0.4 vs {tf} s at 0.8"
+    );
+}
+
+fn nhsim() -> Command {
+    Command::cargo_bin("nhsim").unwrap()
+}
+
+#[test]
+fn plan_cli_reports_json_and_draws_the_margin_plot() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("margin.png");
+    let out = nhsim()
+        .args(["plan", "paper/sim1-limits", "--json", "--plot"])
+        .arg(&png)
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    assert_eq!(v["report"]["verdict"], "executes");
+    assert_eq!(v["report"]["gears"].as_array().unwrap().len(), 3);
+    assert!(v["planner"]["duration_s"].as_f64().unwrap() > 1.0);
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+}
+
+#[test]
+fn plan_cli_refuses_a_feedback_law_with_exit_2() {
+    let a = nhsim().args(["plan", "paper/sim4"]).assert().code(2);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("open-loop"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+/// A load above the rig's friction limit from the first instant: a clear verdict, exit 0.
+#[test]
+fn plan_cli_gives_a_verdict_for_a_load_no_speed_can_carry() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("overload.toml");
+    let text = src("gear/rig-ramp")
+        .replace("load_torque_n_m = 0.06", "load_torque_n_m = 0.5")
+        .replace("ramp_s = 1.0", "ramp_s = 0.01");
+    std::fs::write(&f, text).unwrap();
+    let out = nhsim()
+        .args(["plan", f.to_str().unwrap(), "--json"])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    assert_eq!(v["report"]["verdict"], "slips");
+    let ow1 = &v["report"]["gears"][0][2];
+    assert_eq!(ow1["name"], "OW1");
+    assert!(ow1["onset_s"].as_f64().unwrap() < 0.01, "{ow1}");
+    assert!(!String::from_utf8_lossy(&out).contains("NaN"));
+}
+
+#[test]
+fn margin_outside_zero_one_is_rejected_naming_the_field_and_range() {
+    for bad in ["0.0", "1.5", "-0.2"] {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("bad.toml");
+        let text = src("paper/sim1-limits").replace("margin = 0.8", &format!("margin = {bad}"));
+        std::fs::write(&f, &text).unwrap();
+        let line = text.lines().position(|l| l.contains("margin =")).unwrap() + 1;
+        for cmd in ["run", "plan"] {
+            let a = nhsim()
+                .args([cmd, f.to_str().unwrap()])
+                .arg("--json")
+                .assert()
+                .code(2);
+            let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+            assert!(err.contains(&format!("bad.toml:{line}:")), "{err}");
+            assert!(err.contains("margin"), "{err}");
+            assert!(err.contains("(0, 1]"), "{err}");
+        }
+    }
+}
+
+#[test]
+fn u1_max_in_limits_mode_is_rejected() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("bad.toml");
+    let text = src("paper/sim1-limits").replace("margin = 0.8", "margin = 0.8, u1_max_radps = 0.3");
+    std::fs::write(&f, &text).unwrap();
+    let a = nhsim()
+        .args(["run", f.to_str().unwrap(), "--json"])
+        .assert()
+        .code(2);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("u1_max_radps"), "{err}");
+}
