@@ -7,6 +7,7 @@
 //! call at any time inside a step (a kinematic plant calls it at every integrator stage, a
 //! sampled plant once per control period).
 
+pub mod dilation;
 pub mod lqr;
 pub mod path;
 pub mod polynomial;
@@ -55,6 +56,28 @@ pub trait Controller {
 
     /// What a limit-aware plan predicted of itself (after the first sample).
     fn plan_report(&self) -> Option<topp::PlanReport> {
+        None
+    }
+
+    /// The next instant, on the law's own clock, at which its held state changes and its
+    /// command may jump (a sampling instant, the end of a phase) [s].
+    fn next_event(&self) -> Option<f64> {
+        None
+    }
+
+    /// The law's own clock at the last sample [s], for a law that runs slower than simulated
+    /// time ([`dilation::Dilated`]); `None`: the law's time is simulated time.
+    fn clock(&self) -> Option<f64> {
+        None
+    }
+
+    /// Where the law's own clock ends the run [s] (a dilated law).
+    fn clock_end(&self) -> Option<f64> {
+        None
+    }
+
+    /// What a time-dilated law did with its clock.
+    fn dilation_report(&self) -> Option<dilation::DilationReport> {
         None
     }
 }

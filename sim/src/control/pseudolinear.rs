@@ -115,6 +115,11 @@ impl Controller for Pseudolinear {
     fn horizon(&self) -> Option<f64> {
         self.t_final
     }
+
+    /// v₁ steps from a₀ to 0 at t_f.
+    fn next_event(&self) -> Option<f64> {
+        self.t_final
+    }
 }
 
 #[cfg(test)]

@@ -148,6 +148,11 @@ impl Controller for Sordalen {
         let (v1, v2) = self.chained_inputs(t - self.t_i, &zb);
         Ok(pt.manipulator_inputs(v1, v2))
     }
+
+    /// γ is re-sampled, and v₂ jumps, at every tᵢ.
+    fn next_event(&self) -> Option<f64> {
+        self.next_sample
+    }
 }
 
 #[cfg(test)]

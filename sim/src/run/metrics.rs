@@ -79,6 +79,9 @@ pub struct RunSummary {
     pub time_scale_factor: Option<f64>,
     /// What a limit-aware plan predicted of itself.
     pub planned: Option<crate::control::topp::PlanReport>,
+    /// What a time-dilated feedback law did with its clock: the law's clock at the end beside
+    /// the simulated `duration_s`.
+    pub dilation: Option<crate::control::dilation::DilationReport>,
     /// Wall-clock time of the run loop [s].
     pub wall_s: f64,
     /// Simulated seconds per wall-clock second.
@@ -102,6 +105,7 @@ impl RunSummary {
         "max_abs_theta_deg",
         "time_scale_factor",
         "planned",
+        "dilation",
         "real_time_factor",
         "dynamic",
     ];

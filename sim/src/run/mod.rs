@@ -14,6 +14,9 @@ use crate::SimError;
 use columns::TraceColumn;
 use std::time::Instant;
 
+/// A time-dilated law may take at most this many times its run length of simulated time.
+pub const MAX_DILATION: f64 = 50.0;
+
 /// One reported instant of a run.
 #[derive(Clone, Copy)]
 pub struct Frame<'a> {
@@ -21,6 +24,8 @@ pub struct Frame<'a> {
     pub step: usize,
     /// Simulated time [s].
     pub t: f64,
+    /// The law's own clock, for a time-dilated law [s].
+    pub clock: Option<f64>,
     /// Encoder reading.
     pub y: &'a Configuration,
     /// Command at this instant.
@@ -95,8 +100,16 @@ pub fn run(
             spec.dt
         )));
     }
-    let t_end = t0 + duration;
-    let steps = ((duration / spec.dt) - 1e-9).ceil().max(1.0) as usize;
+    // A time-dilated law runs until its own clock has covered the run length: how much
+    // simulated time that takes is the dilation's to decide, up to a bound.
+    let dilated = controller.clock().is_some();
+    let t_end = if dilated {
+        t0 + MAX_DILATION * duration
+    } else {
+        t0 + duration
+    };
+    let clock_end = controller.clock_end().unwrap_or(t0 + duration);
+    let steps = ((t_end - t0) / spec.dt - 1e-9).ceil().max(1.0) as usize;
     let columns = plant.trace_columns();
     for o in observers.iter_mut() {
         o.start(&columns).map_err(SimError::Observer)?;
@@ -107,6 +120,7 @@ pub fn run(
         }
         Ok::<(), SimError>(())
     };
+    let mut taken = steps;
     for step in 0..steps {
         let t = plant.time();
         let y = plant.configuration();
@@ -114,6 +128,19 @@ pub fn run(
         controller
             .sample(t, &reading)
             .map_err(|source| SimError::Control { t, source })?;
+        if dilated {
+            let clock = controller.clock().unwrap_or(t);
+            if clock >= clock_end - 1e-9 * duration.max(1.0) {
+                taken = step;
+                break;
+            }
+            if step + 1 == steps {
+                return Err(SimError::Spec(format!(
+                    "the time-dilated law's clock reached {clock:.3} s of {clock_end:.3} s in {:.1} s of simulated time ({MAX_DILATION}× the run length): the mechanism's limits hold it still",
+                    t - t0
+                )));
+            }
+        }
         let h = if step + 1 == steps {
             t_end - t
         } else {
@@ -123,6 +150,7 @@ pub fn run(
         let frame = Frame {
             step,
             t,
+            clock: controller.clock(),
             y: &y,
             u,
             extra: plant.trace_values(),
@@ -141,8 +169,9 @@ pub fn run(
         .command(t, &reading)
         .map_err(|source| SimError::Control { t, source })?;
     let frame = Frame {
-        step: steps,
+        step: taken,
         t,
+        clock: controller.clock(),
         y: &y,
         u,
         extra: plant.trace_values(),
@@ -151,7 +180,7 @@ pub fn run(
     };
     report(observers, frame)?;
     Ok(RunOutcome {
-        steps,
+        steps: taken,
         duration_s: t - t0,
         wall_s: start.elapsed().as_secs_f64(),
     })
