@@ -60,6 +60,9 @@ impl Observer for TraceWriter {
                     write!(w, ",theta{i}")?;
                 }
                 write!(w, ",phi,u1,u2")?;
+                if f.clock.is_some() {
+                    write!(w, ",clock_s")?;
+                }
                 for c in &self.extra {
                     write!(w, ",{}", c.name)?;
                 }
@@ -71,6 +74,9 @@ impl Observer for TraceWriter {
                 write!(w, ",{th}")?;
             }
             write!(w, ",{},{},{}", f.y.phi, f.u.u1, f.u.u2)?;
+            if let Some(c) = f.clock {
+                write!(w, ",{c}")?;
+            }
             for x in f.extra {
                 write!(w, ",{x}")?;
             }

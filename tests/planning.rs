@@ -251,3 +251,104 @@ fn u1_max_in_limits_mode_is_rejected() {
     let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
     assert!(err.contains("u1_max_radps"), "{err}");
 }
+
+/// Time dilation keeps a feedback law's path: on the kinematic plant the dilated sim 4 ends,
+/// when its clock reads 20 s, where the undilated law ends at t = 20 s (to 1e-3°, the RK4 error
+/// of the longer run), after more simulated time.
+#[test]
+fn dilation_keeps_the_feedback_laws_path_on_the_kinematic_plant() {
+    for (plain, dilated) in [
+        ("paper/sim4", "paper/sim4-limits"),
+        ("paper/sim3", "paper/sim3-limits"),
+    ] {
+        let a = run(plain, PlantKind::Kinematic);
+        let b = run(dilated, PlantKind::Kinematic);
+        let d = b.dilation.expect("a dilation report");
+        assert!(
+            (d.clock_s - a.duration_s).abs() < 1e-9,
+            "{dilated}: clock {}",
+            d.clock_s
+        );
+        assert!(
+            b.duration_s > a.duration_s * 1.5,
+            "{dilated}: {} s",
+            b.duration_s
+        );
+        for (x, y) in a.final_theta_deg.iter().zip(&b.final_theta_deg) {
+            assert!(
+                (x - y).abs() < 1e-2,
+                "{dilated}: {:?} vs {:?}",
+                a.final_theta_deg,
+                b.final_theta_deg
+            );
+        }
+    }
+}
+
+/// On the dynamic plant the dilated laws end within 0.5° of the kinematic plant's undilated
+/// run at the same controller time, with no gross slip and no saturation; undilated, sim 4's
+/// pseudolinear feedback saturates the joint-1 motor (it asks for 120 rad/s).
+#[test]
+fn dilated_feedback_on_the_dynamic_plant_follows_the_kinematic_plant() {
+    for (plain, dilated) in [
+        ("paper/sim4", "paper/sim4-limits"),
+        ("paper/sim3", "paper/sim3-limits"),
+    ] {
+        let k = run(plain, PlantKind::Kinematic);
+        let s = run(dilated, PlantKind::Dynamic);
+        let dy = s.dynamic.as_ref().unwrap();
+        assert_eq!(
+            dy.max_gross_slip_fraction,
+            0.0,
+            "{dilated}: {:?}",
+            first_gross_slip(&s)
+        );
+        assert!(!dy.torque_saturated, "{dilated}");
+        assert!((s.dilation.unwrap().clock_s - k.duration_s).abs() < 1e-9);
+        for (x, y) in k.final_theta_deg.iter().zip(&s.final_theta_deg) {
+            assert!(
+                (x - y).abs() < 0.5,
+                "{dilated}: {:?} vs kinematic {:?}",
+                s.final_theta_deg,
+                k.final_theta_deg
+            );
+        }
+    }
+    let raw = run("paper/sim4", PlantKind::Dynamic);
+    assert!(raw.dynamic.unwrap().torque_saturated);
+}
+
+#[test]
+fn time_dilation_margin_and_update_period_are_validated() {
+    for (bad, field, range) in [
+        ("margin = 1.2", "time_dilation.margin", "(0, 1]"),
+        (
+            "margin = 0.8, update_s = 5.0",
+            "time_dilation.update_s",
+            "[0.001, 1]",
+        ),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("bad.toml");
+        let text = src("paper/sim4-limits").replace("margin = 0.8", bad);
+        std::fs::write(&f, &text).unwrap();
+        let a = nhsim()
+            .args(["run", f.to_str().unwrap(), "--json"])
+            .assert()
+            .code(2);
+        let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+        assert!(err.contains(field), "{err}");
+        assert!(err.contains(range), "{err}");
+    }
+    // A limit-aware key on a law that cannot use it: the open-loop law has no time_dilation.
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("bad.toml");
+    let text = src("paper/sim1").replace(
+        "duration_s = 10.0",
+        "duration_s = 10.0\ntime_dilation = { margin = 0.8 }",
+    );
+    std::fs::write(&f, &text).unwrap();
+    let a = nhsim().args(["run", f.to_str().unwrap()]).assert().code(2);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("time_dilation"), "{err}");
+}

@@ -58,6 +58,14 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../builtin/paper/sim3-k4.toml"),
     ),
     ("paper/sim4", include_str!("../builtin/paper/sim4.toml")),
+    (
+        "paper/sim4-limits",
+        include_str!("../builtin/paper/sim4-limits.toml"),
+    ),
+    (
+        "paper/sim3-limits",
+        include_str!("../builtin/paper/sim3-limits.toml"),
+    ),
     ("paper/proto4", include_str!("../builtin/paper/proto4.toml")),
     (
         "paper/proto4-limits",

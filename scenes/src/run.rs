@@ -3,8 +3,12 @@
 //! summarised as `summary.json` holds it.
 
 use crate::scene::ArmSetup;
-use crate::schema::{ControllerSpec, PlantKind, PolynomialSpec, ScalingMode, DEFAULT_MARGIN};
+use crate::schema::{
+    ControllerSpec, PlantKind, PolynomialSpec, ScalingMode, TimeDilationSpec,
+    DEFAULT_DILATION_UPDATE_S, DEFAULT_MARGIN,
+};
 use crate::Scene;
+use nhsim_sim::control::dilation::{Dilated, DilationSpec};
 use nhsim_sim::control::polynomial::PolynomialSteering;
 use nhsim_sim::control::pseudolinear::{lqr_gains, Pseudolinear};
 use nhsim_sim::control::rig_drive::{RigDrive, RigPath};
@@ -189,6 +193,7 @@ impl Scene {
             max_abs_theta_deg: deg(&metrics.max_abs_theta),
             time_scale_factor: controller.time_scale_factor(),
             planned: controller.plan_report(),
+            dilation: controller.dilation_report(),
             wall_s: outcome.wall_s,
             real_time_factor: outcome.duration_s / outcome.wall_s.max(1e-12),
             dynamic: model.dynamic_report(),
@@ -324,16 +329,22 @@ impl Scene {
         let form = ChainedForm::new(arm.gears);
         Ok(match &arm.controller {
             ControllerSpec::Polynomial(p) => Box::new(self.polynomial(arm, p)?),
-            ControllerSpec::Sordalen(p) => Box::new(Sordalen::new(
-                form,
-                &arm.target,
-                SordalenGains {
-                    lambda: p.lambda.clone(),
-                    kappa: p.kappa,
-                    gamma_max: p.gamma_max,
-                    period_s: p.period_s,
-                },
-            )?),
+            ControllerSpec::Sordalen(p) => {
+                let law = Sordalen::new(
+                    form,
+                    &arm.target,
+                    SordalenGains {
+                        lambda: p.lambda.clone(),
+                        kappa: p.kappa,
+                        gamma_max: p.gamma_max,
+                        period_s: p.period_s,
+                    },
+                )?;
+                match &p.time_dilation {
+                    Some(d) => Box::new(self.dilated(law, arm, d)),
+                    None => Box::new(law),
+                }
+            }
             ControllerSpec::Pseudolinear(p) => {
                 let gains = match (&p.gains, &p.lqr) {
                     (Some(g), _) => g.clone(),
@@ -348,8 +359,26 @@ impl Scene {
                         return Err(ControlError::Plan("needs `gains` or `lqr`".into()))
                     }
                 };
-                Box::new(Pseudolinear::new(form, &arm.target, p.a0_radps, &gains)?)
+                let law = Pseudolinear::new(form, &arm.target, p.a0_radps, &gains)?;
+                match &p.time_dilation {
+                    Some(d) => Box::new(self.dilated(law, arm, d)),
+                    None => Box::new(law),
+                }
             }
         })
+    }
+
+    /// `law` on a clock dilated to the mechanism's limits; the scene's duration is the law's.
+    fn dilated<C: Controller>(&self, law: C, arm: &ArmSetup, d: &TimeDilationSpec) -> Dilated<C> {
+        Dilated::new(
+            law,
+            arm.gears,
+            Arc::new(self.model.clone()),
+            DilationSpec {
+                margin: d.margin.unwrap_or(DEFAULT_MARGIN),
+                update_s: d.update_s.unwrap_or(DEFAULT_DILATION_UPDATE_S),
+                end_s: self.duration_s,
+            },
+        )
     }
 }

@@ -174,6 +174,22 @@ pub struct TimeScalingSpec {
 /// The fraction of each capacity a limit-aware motion may use unless the scene says otherwise.
 pub const DEFAULT_MARGIN: f64 = 0.8;
 
+/// `time_dilation = { margin, update_s }` on a feedback law: run the law on a clock slowed so
+/// that every contact's traction and every motor's torque and speed stay within `margin` of
+/// its capacity.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeDilationSpec {
+    /// Fraction of each capacity the motion may use, in (0, 1] (default [`DEFAULT_MARGIN`]).
+    pub margin: Option<f64>,
+    /// How often the dilation factor is chosen [s of simulated time], in [1e-3, 1] (default
+    /// [`DEFAULT_DILATION_UPDATE_S`]).
+    pub update_s: Option<f64>,
+}
+
+/// How often a time-dilated law's factor is chosen unless the scene says otherwise [s].
+pub const DEFAULT_DILATION_UPDATE_S: f64 = 0.02;
+
 /// `[controller.sordalen]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -186,6 +202,8 @@ pub struct SordalenSpec {
     pub kappa: f64,
     /// Saturation K of (41) [rad/s].
     pub gamma_max: f64,
+    /// Optional: run the law on a clock dilated to the mechanism's limits.
+    pub time_dilation: Option<TimeDilationSpec>,
 }
 
 /// `[controller.pseudolinear]`.
@@ -198,6 +216,8 @@ pub struct PseudolinearSpec {
     pub gains: Option<Vec<f64>>,
     /// LQR design of the gains.
     pub lqr: Option<LqrSpec>,
+    /// Optional: run the law on a clock dilated to the mechanism's limits.
+    pub time_dilation: Option<TimeDilationSpec>,
 }
 
 /// `lqr = { q_diag, r }`.

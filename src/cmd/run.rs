@@ -198,6 +198,15 @@ pub fn print_human(s: &RunSummary) {
             100.0 * p.min_margin
         );
     }
+    if let Some(d) = &s.dilation {
+        println!(
+            "clock     the law's clock read {:.3} s after {:.3} s simulated (mean λ = {:.3}, within {:.0} % of every capacity)",
+            d.clock_s,
+            d.simulated_s,
+            d.mean_lambda,
+            100.0 * d.margin
+        );
+    }
     println!(
         "final θ   {} deg   (target {})",
         list(&s.final_theta_deg),

@@ -4,7 +4,9 @@
 use super::Validator;
 use crate::error::SceneError;
 use crate::scene::ArmSetup;
-use crate::schema::{ControllerSpec, ManipulatorSpec, ScalingMode, TargetSpec, DEFAULT_MARGIN};
+use crate::schema::{
+    ControllerSpec, ManipulatorSpec, ScalingMode, TargetSpec, TimeDilationSpec, DEFAULT_MARGIN,
+};
 use nhsim_sim::model::kinematics::{GearConstants, GearTrain};
 use nhsim_sim::{Configuration, MAX_JOINTS, MIN_JOINTS};
 
@@ -151,6 +153,9 @@ pub(crate) fn arm(
             }
             v.positive(&format!("{f}.kappa"), p.kappa)?;
             v.positive(&format!("{f}.gamma_max"), p.gamma_max)?;
+            if let Some(d) = &p.time_dilation {
+                dilation(v, f, d)?;
+            }
         }
         ControllerSpec::Pseudolinear(p) => {
             let f = "controller.pseudolinear";
@@ -163,6 +168,9 @@ pub(crate) fn arm(
                         "must be nonzero with the sign of φd − φ(0) = {dphi} rad, so that z₁ reaches φd in finite time"
                     ),
                 ));
+            }
+            if let Some(d) = &p.time_dilation {
+                dilation(v, f, d)?;
             }
             match (&p.gains, &p.lqr) {
                 (Some(_), Some(_)) => {
@@ -200,4 +208,21 @@ pub(crate) fn arm(
         target,
         controller: controller.clone(),
     })
+}
+
+/// `controller.<law>.time_dilation`: margin in (0, 1], update period in [1e-3, 1] s.
+fn dilation(v: &Validator, law: &str, d: &TimeDilationSpec) -> Result<(), SceneError> {
+    let g = format!("{law}.time_dilation");
+    if let Some(m) = d.margin {
+        if !(m > 0.0 && m <= 1.0) {
+            return Err(v.err(
+                &format!("{g}.margin"),
+                format!("{m} is outside the allowed range (0, 1]: the fraction of each capacity the motion may use"),
+            ));
+        }
+    }
+    if let Some(u) = d.update_s {
+        v.range(&format!("{g}.update_s"), u, 1e-3, 1.0, true)?;
+    }
+    Ok(())
 }
