@@ -4,13 +4,16 @@
 //! normal contact ([`hertz`], with [`elliptic`] integrals and [`geometry`], the ball-on-rim
 //! geometry included; [`hunt_crossley`] its damping), subsurface stress
 //! ([`stress`] from the [`kernels`] of Boussinesq and Cerruti), limits ([`limits`]) and the
-//! stateful traction law ([`traction`]). SI units throughout: m, N, Pa, s, rad.
+//! stateful traction law ([`traction`]), with Kalker's creep coefficients ([`kalker`]) and the
+//! reference steady-state law FASTSIM ([`fastsim`]). SI units throughout: m, N, Pa, s, rad.
 
 pub mod elliptic;
+pub mod fastsim;
 pub mod fuzzing;
 pub mod geometry;
 pub mod hertz;
 pub mod hunt_crossley;
+pub mod kalker;
 pub mod kernels;
 pub mod limits;
 pub mod material;

@@ -1,0 +1,314 @@
+//! FASTSIM: Kalker's simplified theory of steady rolling contact (J. J. Kalker, "A fast algorithm
+//! for the simplified theory of rolling contact", *Vehicle System Dynamics* 11 (1982) 1–13), the
+//! reference steady-state traction law for combined longitudinal, lateral and spin creepage on an
+//! elliptical patch.
+//!
+//! The surface displacement difference is u = L p (three flexibilities L₁, L₂, L₃ for the
+//! longitudinal, lateral and spin parts). In steady rolling a particle enters at the leading
+//! edge x = a(y) = a√(1 − y²/b²) unloaded and, while it sticks, ∂u/∂x = (ξ − φy, η + φx): per
+//! element of length dx along its strip
+//!
+//! pₓ ← pₓ − (ξ/L₁ − φy/L₃) dx,  p_y ← p_y − (η/L₂ + φx/L₃) dx,
+//!
+//! and where |p| passes the traction bound μ p_n(x, y) it slides, p scaled onto the bound. The
+//! flexibilities make the linear (no-slip) limit Kalker's exact Fₓ, F_y (Kalker 1982):
+//! L₁ = 8a/(3 C₁₁ G), L₂ = 8a/(3 C₂₂ G), L₃ = π a √(a/b)/(4 C₂₃ G); past saturation they are
+//! blended into one ([`Fastsim::flexibilities_at`]).
+//!
+//! The bound: Kalker's simplified theory uses a parabolic pressure; [`Bound::Hertz`] uses the
+//! Hertzian one, p_n = (3N/2πab)√(1 − x²/a² − y²/b²), so that in full slip the forces and the spin
+//! moment are Coulomb's over the Hertz patch — the full-slip spin moment of a circle is then
+//! (3π/16)μNa exactly, as in the plant's law. In the linear limit the bound is not reached and
+//! both agree.
+//!
+//! Convention: creepages of body 1 relative to body 2 over the rolling speed (φ in rad/m), forces
+//! and moment on body 1, x along the rolling direction (the patch's semi-axis a), y across it (b).
+
+use crate::kalker::KalkerCoefficients;
+use std::f64::consts::PI;
+
+/// The normal pressure whose μ-multiple caps the traction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Bound {
+    /// Kalker's simplified theory: p_n = (2N/πab)(1 − x²/a² − y²/b²).
+    Parabolic,
+    /// Hertz: p_n = (3N/2πab)√(1 − x²/a² − y²/b²).
+    Hertz,
+}
+
+/// The patch and the friction that FASTSIM solves on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fastsim {
+    /// Semi-axis along the rolling direction [m].
+    pub a: f64,
+    /// Semi-axis across it [m].
+    pub b: f64,
+    /// Normal force [N].
+    pub normal_n: f64,
+    /// Friction coefficient μ.
+    pub mu: f64,
+    /// Combined shear modulus G [Pa].
+    pub g: f64,
+    /// Kalker's coefficients that set the flexibilities.
+    pub creep: KalkerCoefficients,
+    /// The traction bound.
+    pub bound: Bound,
+    /// Strips across the patch.
+    pub strips: usize,
+    /// Elements along each strip.
+    pub elements: usize,
+}
+
+/// FASTSIM's forces and moment on body 1.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Creep {
+    /// Longitudinal force Fₓ [N].
+    pub fx: f64,
+    /// Lateral force F_y [N].
+    pub fy: f64,
+    /// Spin moment M_z [N·m].
+    pub mz: f64,
+    /// Fraction of the patch's area that slides.
+    pub slip_area: f64,
+}
+
+impl Fastsim {
+    /// A patch with the given geometry and law, on a grid of 100 strips × 100 elements (converged
+    /// to better than 0.5 % of μN on every output; see the tests).
+    pub fn new(a: f64, b: f64, normal_n: f64, mu: f64, g: f64, creep: KalkerCoefficients) -> Self {
+        Self {
+            a,
+            b,
+            normal_n,
+            mu,
+            g,
+            creep,
+            bound: Bound::Hertz,
+            strips: 100,
+            elements: 100,
+        }
+    }
+
+    /// The three flexibilities L₁, L₂, L₃ [m/Pa].
+    pub fn flexibilities(&self) -> [f64; 3] {
+        let (a, b, g) = (self.a, self.b, self.g);
+        [
+            8.0 * a / (3.0 * self.creep.c11 * g),
+            8.0 * a / (3.0 * self.creep.c22 * g),
+            PI * a * (a / b).sqrt() / (4.0 * self.creep.c23 * g),
+        ]
+    }
+
+    /// The flexibilities used at creepages (ξ, η, φ): Kalker's three, blended toward one
+    /// combined flexibility as the creepage grows past saturation, so that in full slip the
+    /// traction follows the rigid slip's direction (Coulomb) whatever the ratio of the three
+    /// elastic stiffnesses. The combined flexibility is the creepage-weighted harmonic mean
+    /// L = (ξ² + η² + (φf)²)/(ξ²/L₁ + η²/L₂ + (φf)²/L₃), f = 3πa/32 (the spin's lever, πa²/4 over
+    /// 8a/3); the weight rises linearly from 0 at rest to 1 where the creepage, measured in what
+    /// saturates the linear theory (μN/(Gc²C₁₁), μN/(Gc²C₂₂), μN/(Gc³C₂₃) for ξ, η, φ, combined
+    /// as a Euclidean norm), reaches 3. This follows the blending of Vollebregt's modified
+    /// FASTSIM (the CONTACT code's simplified theory), with the creepage made dimensionless
+    /// component by component; without it the full-slip longitudinal stiffness under saturated spin
+    /// is L₃/L₁ = 3πC₁₁/(32C₂₃) ≈ 0.84 of Coulomb's.
+    pub fn flexibilities_at(&self, xi: f64, eta: f64, phi: f64) -> [f64; 3] {
+        let [l1, l2, l3] = self.flexibilities();
+        let c = (self.a * self.b).sqrt();
+        let mu_n = self.mu * self.normal_n;
+        let g = self.g;
+        let sat = [
+            mu_n / (c * c * g * self.creep.c11),
+            mu_n / (c * c * g * self.creep.c22),
+            mu_n / (c.powi(3) * g * self.creep.c23),
+        ];
+        // The creepage in units of what saturates the linear theory.
+        let crp = ((xi / sat[0]).powi(2) + (eta / sat[1]).powi(2) + (phi / sat[2]).powi(2)).sqrt();
+        let w = (crp / 3.0).clamp(0.0, 1.0);
+        if w == 0.0 {
+            return [l1, l2, l3];
+        }
+        let f = 3.0 * PI * self.a / 32.0;
+        let sp = (phi * f).powi(2);
+        let num = xi * xi + eta * eta + sp;
+        let den = xi * xi / l1 + eta * eta / l2 + sp / l3;
+        let l = num / den;
+        [
+            (1.0 - w) * l1 + w * l,
+            (1.0 - w) * l2 + w * l,
+            (1.0 - w) * l3 + w * l,
+        ]
+    }
+
+    /// The steady traction at longitudinal creepage ξ, lateral η and spin φ [rad/m].
+    pub fn solve(&self, xi: f64, eta: f64, phi: f64) -> Creep {
+        let [l1, l2, l3] = self.flexibilities_at(xi, eta, phi);
+        let (a, b) = (self.a, self.b);
+        let dy = 2.0 * b / self.strips as f64;
+        let n = self.normal_n;
+        let mut out = Creep::default();
+        let mut slid_area = 0.0;
+        for j in 0..self.strips {
+            let y = -b + (j as f64 + 0.5) * dy;
+            let ay = a * (1.0 - (y / b).powi(2)).max(0.0).sqrt();
+            let dx = 2.0 * ay / self.elements as f64;
+            let (mut px, mut py) = (0.0, 0.0);
+            for i in 0..self.elements {
+                // Element centre, marching from the leading edge x = a(y) backward: half an
+                // element to the first centre, then a whole one, with the rigid slip at the
+                // centre (so that in full slip the traction takes the slip's direction there).
+                let x = ay - (i as f64 + 0.5) * dx;
+                let (h, xm) = if i == 0 {
+                    (0.5 * dx, x + 0.25 * dx)
+                } else {
+                    (dx, x + 0.5 * dx)
+                };
+                let r2 = (x / a).powi(2) + (y / b).powi(2);
+                let pn = match self.bound {
+                    Bound::Parabolic => 2.0 * n / (PI * a * b) * (1.0 - r2).max(0.0),
+                    Bound::Hertz => 1.5 * n / (PI * a * b) * (1.0 - r2).max(0.0).sqrt(),
+                };
+                let cap = self.mu * pn;
+                // Sticking: the displacement grows by the rigid slip integrated from the last
+                // centre (midpoint rule, exact for the linear slip field).
+                let tx = px - (xi / l1 - phi * y / l3) * h;
+                let ty = py - (eta / l2 + phi * xm / l3) * h;
+                if tx.hypot(ty) <= cap {
+                    (px, py) = (tx, ty);
+                } else {
+                    // Sliding: on the bound, along the trial traction with the slip taken at
+                    // the centre itself.
+                    let cx = px - (xi / l1 - phi * y / l3) * h;
+                    let cy = py - (eta / l2 + phi * x / l3) * h;
+                    let m = cx.hypot(cy);
+                    let s = if m > 0.0 { cap / m } else { 0.0 };
+                    (px, py) = (cx * s, cy * s);
+                    slid_area += dx * dy;
+                }
+                let da = dx * dy;
+                out.fx += px * da;
+                out.fy += py * da;
+                out.mz += (x * py - y * px) * da;
+            }
+        }
+        out.slip_area = slid_area / (PI * a * b);
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A steel contact: 50 N on a circle of a = b = 0.3 mm, μ = 0.1, G = 80 GPa, ν = 0.3.
+    fn circle() -> Fastsim {
+        let creep = KalkerCoefficients::for_patch(1.0, 1.0, 0.3);
+        Fastsim::new(0.3e-3, 0.3e-3, 50.0, 0.1, 80e9, creep)
+    }
+
+    /// In the linear limit Fₓ, F_y and the spin's lateral force are Kalker's linear theory's, the
+    /// coefficients that set the flexibilities (within 1 % on this grid).
+    #[test]
+    fn the_linear_limit_is_kalkers() {
+        for (a, b) in [(0.3e-3, 0.3e-3), (0.2e-3, 0.41e-3), (0.5e-3, 0.25e-3)] {
+            let creep = KalkerCoefficients::for_patch(a, b, 0.3);
+            let f = Fastsim::new(a, b, 50.0, 0.1, 80e9, creep);
+            let c = (a * b).sqrt();
+            let g = f.g;
+            let xi = 1e-7;
+            let r = f.solve(xi, 0.0, 0.0);
+            let want = -g * c * c * creep.c11 * xi;
+            assert!((r.fx / want - 1.0).abs() < 0.01, "Fx {} vs {want}", r.fx);
+            assert_eq!(r.slip_area, 0.0);
+            let r = f.solve(0.0, xi, 0.0);
+            let want = -g * c * c * creep.c22 * xi;
+            assert!((r.fy / want - 1.0).abs() < 0.01, "Fy {} vs {want}", r.fy);
+            // Mz from η is the simplified theory's, πa³bη/(4L₂) = (3πC₂₂/32)G a²b η, not
+            // Kalker's G c³ C₂₃ η (0.73 of it on the circle): a known limit of FASTSIM.
+            let want = 3.0 * PI * creep.c22 / 32.0 * g * a * a * b * xi;
+            assert!((r.mz / want - 1.0).abs() < 0.01, "Mz(η) {} vs {want}", r.mz);
+            let phi = 1e-7 / c;
+            let r = f.solve(0.0, 0.0, phi);
+            let want = -g * c.powi(3) * creep.c23 * phi;
+            assert!((r.fy / want - 1.0).abs() < 0.01, "Fy(φ) {} vs {want}", r.fy);
+        }
+    }
+
+    /// Far past saturation the force is μN along the creepage, with either bound.
+    #[test]
+    fn large_creepage_saturates_at_mu_n() {
+        for bound in [Bound::Hertz, Bound::Parabolic] {
+            let mut f = circle();
+            f.bound = bound;
+            let r = f.solve(0.1, 0.0, 0.0);
+            let mu_n = f.mu * f.normal_n;
+            assert!((r.fx + mu_n).abs() < 0.005 * mu_n, "{bound:?}: {}", r.fx);
+            let r = f.solve(0.06, 0.08, 0.0);
+            assert!((r.fx.hypot(r.fy) - mu_n).abs() < 0.005 * mu_n, "{r:?}");
+            assert!((r.fy / r.fx - 0.08 / 0.06).abs() < 1e-3, "{r:?}");
+        }
+    }
+
+    /// Pure spin far past saturation: the moment is Coulomb's over the pressure, (3π/16)μNa for
+    /// Hertz and 8μNa/15 for the parabola, and no net force.
+    #[test]
+    fn full_slip_spin_moment_of_a_circle() {
+        let mut f = circle();
+        let mu_n_a = f.mu * f.normal_n * f.a;
+        let r = f.solve(0.0, 0.0, 1e5);
+        assert!(
+            (r.mz.abs() / mu_n_a - 3.0 * PI / 16.0).abs() < 0.01,
+            "{}",
+            r.mz / mu_n_a
+        );
+        assert!(r.mz < 0.0);
+        assert!(r.fx.abs() < 0.01 * f.mu * f.normal_n);
+        f.bound = Bound::Parabolic;
+        let r = f.solve(0.0, 0.0, 1e5);
+        assert!(
+            (r.mz.abs() / mu_n_a - 8.0 / 15.0).abs() < 0.01,
+            "{}",
+            r.mz / mu_n_a
+        );
+    }
+
+    /// Grid convergence: 100 × 100 against 200 × 200 within 0.5 % of μN (forces) and of μNa
+    /// (moment) across creepages from linear to saturated, with spin.
+    #[test]
+    fn the_grid_is_converged() {
+        let coarse = circle();
+        let mut fine = circle();
+        fine.strips = 200;
+        fine.elements = 200;
+        let mu_n = coarse.mu * coarse.normal_n;
+        for (xi, eta, phi) in [
+            (1e-4, 0.0, 0.0),
+            (5e-4, 2e-4, 0.0),
+            (2e-4, 0.0, 300.0),
+            (0.0, 1e-4, 50.0),
+            (1e-3, 1e-3, 1000.0),
+        ] {
+            let (p, q) = (coarse.solve(xi, eta, phi), fine.solve(xi, eta, phi));
+            assert!(
+                (p.fx - q.fx).abs() < 0.005 * mu_n,
+                "{xi} {eta} {phi}: {p:?} {q:?}"
+            );
+            assert!(
+                (p.fy - q.fy).abs() < 0.005 * mu_n,
+                "{xi} {eta} {phi}: {p:?} {q:?}"
+            );
+            assert!((p.mz - q.mz).abs() < 0.005 * mu_n * coarse.a, "{p:?} {q:?}");
+        }
+    }
+
+    /// With spin far past saturation, a small longitudinal creepage meets Coulomb's full-slip
+    /// slope: dFₓ/dξ = (3π/8)μN/(aφ) (the Contensou coupling of spin and sliding, Hertz bound).
+    #[test]
+    fn longitudinal_stiffness_in_saturated_spin_is_coulombs() {
+        let f = circle();
+        let phi = 3e5; // ≫ the saturation spin
+        let xi = 1e-3; // v/V: small against a φ = 90
+        let r = f.solve(xi, 0.0, phi);
+        let slope = -r.fx / xi;
+        let want = 3.0 * PI / 8.0 * f.mu * f.normal_n / (f.a * phi);
+        assert!((slope / want - 1.0).abs() < 0.03, "{slope} vs {want}");
+    }
+}
