@@ -48,7 +48,8 @@ pub struct CreepCoefficients {
 impl Default for CreepCoefficients {
     /// Circular patch (a/b = 1), ν = 0.25, from Kalker's table (Kalker 1967, reproduced in
     /// Johnson 1985 Table 8.1, and Kalker 1990): C₁₁ = 4.12, C₂₂ = 3.67, C₂₃ = 1.47, C₃₃ = 1.19.
-    /// Used for steel (ν = 0.3) without correction; override from the scene for other patches.
+    /// The dynamic plant replaces them by [`crate::kalker::KalkerCoefficients::for_patch`] for
+    /// its contacts' patch and material.
     fn default() -> Self {
         Self {
             c11: 4.12,

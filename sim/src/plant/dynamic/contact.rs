@@ -4,9 +4,10 @@
 //! traction law and the allowable normal force; and where a ball touches a wheel.
 
 use super::params::DynamicParams;
+use nhsim_contact::kalker::KalkerCoefficients;
 use nhsim_contact::{
     allowable_normal_force, ball_on_rim, spin_coefficient, BallOnWheel, ContactModuli,
-    HertzContact, HertzMethod, HuntCrossley, MaxShear, RimProfile, TractionLaw,
+    CreepCoefficients, HertzContact, HertzMethod, HuntCrossley, MaxShear, RimProfile, TractionLaw,
 };
 use rapier3d_f64::math::Vector;
 
@@ -69,6 +70,15 @@ impl ContactModel {
         let unit = hertz.patch(1.0);
         let shear = MaxShear::search(1.0, unit.a_y / unit.a_x, moduli.poisson_ratio, p.contact.mu);
         let mut law = TractionLaw::new(p.contact.mu, moduli, spin_coefficient(unit.a_x, unit.a_y));
+        // Kalker's coefficients for this patch's shape (a along the rolling direction) and
+        // the material's Poisson ratio.
+        let k = KalkerCoefficients::for_patch(unit.a_x, unit.a_y, moduli.poisson_ratio);
+        law.creep = CreepCoefficients {
+            c11: k.c11,
+            c22: k.c22,
+            c23: k.c23,
+            c33: k.c33,
+        };
         law.damping_time_s = p.contact.bristle_damping_s;
         let allowable_n =
             allowable_normal_force(&hertz, &shear, mat.shear_strength_pa, p.safety_factor);
@@ -118,5 +128,53 @@ impl ContactModel {
     pub fn is_gross(&self, sliding: bool, slip_speed: f64, rolling_speed: f64) -> bool {
         sliding
             && slip_speed > (self.gross_slip_creepage * rolling_speed).max(GROSS_SLIP_MIN_SPEED_MPS)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plant::dynamic::params::RigParams;
+    use nhsim_contact::kalker;
+
+    fn rig(rim: RimProfile) -> DynamicParams {
+        let mut p = DynamicParams::prototype_rig(
+            RigParams {
+                alpha_rad: 0.5,
+                input_speed_radps: 10.0,
+                load_torque_n_m: 0.0,
+                ramp_s: 0.0,
+            },
+            50.0,
+        );
+        p.gear.rim = rim;
+        p
+    }
+
+    /// The law takes Kalker's coefficients for the patch the contact has, at SUJ2's ν = 0.3:
+    /// the default crowned rim (crown = wheel radius 10 mm, ball 19 mm) has a circular patch
+    /// (C₁₁ ≈ 4.30, not the 4.12 of ν = 0.25); a flat rim's patch is long across the rolling
+    /// direction (a/b ≈ 0.5) and gets that row of the table.
+    #[test]
+    fn the_law_uses_kalkers_coefficients_for_its_patch() {
+        let crowned = ContactModel::compile(&rig(RimProfile::Crowned {
+            crown_radius_m: 0.010,
+        }));
+        let u = crowned.hertz.patch(1.0);
+        assert!((u.a_x / u.a_y - 1.0).abs() < 1e-6);
+        assert!(
+            (crowned.law.creep.c11 - 4.30).abs() < 0.01,
+            "{:?}",
+            crowned.law.creep
+        );
+        let flat = ContactModel::compile(&rig(RimProfile::Flat));
+        let u = flat.hertz.patch(1.0);
+        let aob = u.a_x / u.a_y;
+        assert!(aob < 0.6 && aob > 0.4, "a/b = {aob}");
+        let (c11, c22, c23) = kalker::table(aob, 0.3);
+        assert_eq!(flat.law.creep.c11, c11);
+        assert_eq!(flat.law.creep.c22, c22);
+        assert_eq!(flat.law.creep.c23, c23);
+        assert!(flat.law.creep.c11 < crowned.law.creep.c11);
     }
 }
