@@ -121,6 +121,8 @@ fn catalogue() -> Vec<Case> {
         ("ball_radius_m", "-0.019"),
         ("wheel_radius_m", "-0.01"),
         ("crown_radius_m", "0.0"),
+        // Above the wheel's radius the crowned rim would lose its contact point.
+        ("crown_radius_m", "0.02"),
         ("link_mass_kg", "0.0"),
         ("link_mass_kg", "-0.3"),
         ("spring_stiffness_n_per_m", "0.0"),

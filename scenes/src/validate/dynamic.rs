@@ -103,8 +103,21 @@ pub(crate) fn dynamic(
         }
         RimProfile::Flat
     } else {
+        let crown = pos("crown_radius_m", d.crown_radius_m, g.wheel_radius_m)?;
+        // The crowned-rim geometry places the contact on a torus whose tube radius is the
+        // crown radius; it holds the contact on the rim only up to the wheel's own radius.
+        v.range(&f("crown_radius_m"), crown, 0.0, g.wheel_radius_m, true)
+            .map_err(|_| {
+                v.err(
+                    &f("crown_radius_m"),
+                    format!(
+                        "{crown} m is outside the allowed range (0, wheel_radius_m = {} m]: the crowned-rim geometry holds its contact on the rim only up to the wheel's radius (use flat_rim = true for a flatter rim)",
+                        g.wheel_radius_m
+                    ),
+                )
+            })?;
         RimProfile::Crowned {
-            crown_radius_m: pos("crown_radius_m", d.crown_radius_m, g.wheel_radius_m)?,
+            crown_radius_m: crown,
         }
     };
     g.wheel_width_m = pos("wheel_width_m", d.wheel_width_m, 0.006)?;
