@@ -252,15 +252,18 @@ fn u1_max_in_limits_mode_is_rejected() {
     assert!(err.contains("u1_max_radps"), "{err}");
 }
 
+/// The feedback scenes and their time-dilated versions.
+const DILATED: [(&str, &str); 2] = [
+    ("paper/sim4", "paper/sim4-limits"),
+    ("paper/sim3", "paper/sim3-limits"),
+];
+
 /// Time dilation keeps a feedback law's path: on the kinematic plant the dilated sim 4 ends,
 /// when its clock reads 20 s, where the undilated law ends at t = 20 s (to 1e-3°, the RK4 error
 /// of the longer run), after more simulated time.
 #[test]
 fn dilation_keeps_the_feedback_laws_path_on_the_kinematic_plant() {
-    for (plain, dilated) in [
-        ("paper/sim4", "paper/sim4-limits"),
-        ("paper/sim3", "paper/sim3-limits"),
-    ] {
+    for (plain, dilated) in DILATED {
         let a = run(plain, PlantKind::Kinematic);
         let b = run(dilated, PlantKind::Kinematic);
         let d = b.dilation.expect("a dilation report");
@@ -290,10 +293,7 @@ fn dilation_keeps_the_feedback_laws_path_on_the_kinematic_plant() {
 /// pseudolinear feedback saturates the joint-1 motor (it asks for 120 rad/s).
 #[test]
 fn dilated_feedback_on_the_dynamic_plant_follows_the_kinematic_plant() {
-    for (plain, dilated) in [
-        ("paper/sim4", "paper/sim4-limits"),
-        ("paper/sim3", "paper/sim3-limits"),
-    ] {
+    for (plain, dilated) in DILATED {
         let k = run(plain, PlantKind::Kinematic);
         let s = run(dilated, PlantKind::Dynamic);
         let dy = s.dynamic.as_ref().unwrap();

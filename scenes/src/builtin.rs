@@ -59,6 +59,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ),
     ("paper/sim4", include_str!("../builtin/paper/sim4.toml")),
     (
+        "paper/arm6-limits",
+        include_str!("../builtin/paper/arm6-limits.toml"),
+    ),
+    (
         "paper/sim4-limits",
         include_str!("../builtin/paper/sim4-limits.toml"),
     ),

@@ -242,19 +242,8 @@ impl Scene {
     pub fn assess_plan(&self) -> Result<PlanAssessment, RunError> {
         let input = |e: String| RunError::Input(format!("{}: {e}", self.file));
         let Some(arm) = &self.arm else {
-            let r = self
-                .model
-                .params
-                .rig
-                .expect("a scene without an arm is a rig");
-            let path = RigPath {
-                drive: RigDrive {
-                    input_speed_radps: r.input_speed_radps,
-                    ramp_s: r.ramp_s,
-                    duration_s: self.duration_s.unwrap_or(0.0),
-                },
-                alpha_rad: r.alpha_rad,
-            };
+            let (drive, alpha_rad) = self.rig_drive();
+            let path = RigPath { drive, alpha_rad };
             let d = path.drive.duration_s;
             let timing = |t: f64| Timing {
                 s: t.clamp(0.0, d),
@@ -312,19 +301,25 @@ impl Scene {
         })
     }
 
+    /// A rig scene's drive and its gear's α [rad].
+    fn rig_drive(&self) -> (RigDrive, f64) {
+        let r = self
+            .model
+            .params
+            .rig
+            .expect("a scene without an arm is a rig");
+        let drive = RigDrive {
+            input_speed_radps: r.input_speed_radps,
+            ramp_s: r.ramp_s,
+            duration_s: self.duration_s.unwrap_or(0.0),
+        };
+        (drive, r.alpha_rad)
+    }
+
     /// Builds the scene's control law (the rig's drive for a rig scene).
     pub fn controller(&self) -> Result<Box<dyn Controller + Send>, ControlError> {
         let Some(arm) = &self.arm else {
-            let r = self
-                .model
-                .params
-                .rig
-                .expect("a scene without an arm is a rig");
-            return Ok(Box::new(nhsim_sim::control::rig_drive::RigDrive {
-                input_speed_radps: r.input_speed_radps,
-                ramp_s: r.ramp_s,
-                duration_s: self.duration_s.unwrap_or(0.0),
-            }));
+            return Ok(Box::new(self.rig_drive().0));
         };
         let form = ChainedForm::new(arm.gears);
         Ok(match &arm.controller {

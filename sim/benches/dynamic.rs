@@ -1,8 +1,8 @@
 //! Real-time factor of the dynamic plant at physical SUJ2 stiffness, on both integrators:
 //! `exact` (every body in rapier, dt = 1e-5 s, the reference) and `implicit` (reduced
 //! coordinates throughout, backward Euler at its default dt = 5e-4 s). Scenes: the one-gear rig at α = 30°, 50 N and at
-//! the reference point α = 80°, 120 N; the three-gear arm of experiment A; the 4-joint
-//! prototype arm. Criterion reports the time per 0.01 s of simulated time; real-time factor =
+//! α = 80°, 120 N; the three-gear arm of experiment A; the 4-joint prototype arm; a six-joint
+//! arm (the cost per gear as joints are added). Criterion reports the time per 0.01 s of simulated time; real-time factor =
 //! 0.01 s / that time.
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -91,6 +91,13 @@ fn dynamic(c: &mut Criterion) {
                 &[0.1, 0.1, 0.1, 1.0][..],
                 -10.0,
                 10.0,
+                1.0,
+            ),
+            (
+                "arm6_six_gears",
+                &[0.1, 0.1, 0.1, 0.1, 0.1, 1.0][..],
+                -5.0,
+                5.0,
                 1.0,
             ),
         ] {
