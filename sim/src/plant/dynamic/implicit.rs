@@ -23,7 +23,8 @@
 //!    ([`nhsim_contact::Traction::secant`]: the stuck bristle's, or while sliding the secant on
 //!    the friction budget; a contact that slid at the previous iterate too uses the slope the
 //!    law showed between the two). The velocity servos enter with their torque limits as an
-//!    active set. The system is symmetric positive definite and solved by Cholesky; the
+//!    active set. The system is symmetric positive definite and solved by block Cholesky
+//!    on the gears with a Schur complement on the joint rates ([`super::chain_solve`]); the
 //!    contacts are evaluated again at V′, and the step is accepted when every force is within
 //!    `newton_tolerance` of its linear prediction, otherwise linearised there and solved again;
 //! 5. *accept*: the law's states from that evaluation, positions x + dt V′.
@@ -37,6 +38,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::chain::ChainPose;
+use super::chain_solve::ChainSolver;
 use super::contact::ContactPoint;
 use super::laws::VelocityServo;
 use super::model::{GearModel, ShaftOutput, IW, OW1};
@@ -130,6 +132,8 @@ pub struct ImplicitStepper {
     h: Vec<f64>,
     lins: Vec<ContactLin>,
     pose: ChainPose,
+    /// The structured factorisation of the step's system (linear in the gears).
+    chain: ChainSolver,
     solves: u64,
     /// Mismatch between a contact's forces and their linear prediction that accepts a step,
     /// relative to its friction budget μN (normal force: to N).
@@ -153,6 +157,7 @@ impl ImplicitStepper {
             h: vec![0.0; nq],
             lins: vec![ContactLin::default(); 5 * gears],
             pose: ChainPose::default(),
+            chain: ChainSolver::new(nq, gears),
             solves: 0,
             tolerance: model.params.newton_tolerance,
         }
@@ -377,12 +382,9 @@ impl ImplicitStepper {
                 }
             }
         }
-        let a = std::mem::replace(&mut self.a, DMatrix::zeros(0, 0));
-        let Some(chol) = a.cholesky() else {
-            return Err("the implicit system lost positive definiteness");
-        };
-        chol.solve_mut(&mut self.b);
-        self.a = chol.unpack_dirty();
+        self.chain
+            .solve(&self.a, &mut self.b)
+            .map_err(|_| "the implicit system lost positive definiteness")?;
         self.solves += 1;
         std::mem::swap(&mut self.v, &mut self.b);
         for lin in &mut self.lins {

@@ -30,6 +30,7 @@
 //! control period (zero-order hold).
 
 pub mod chain;
+pub mod chain_solve;
 pub mod contact;
 pub mod demand;
 pub mod exact;
