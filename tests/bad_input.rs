@@ -123,6 +123,10 @@ fn catalogue() -> Vec<Case> {
         ("crown_radius_m", "0.0"),
         // Above the wheel's radius the crowned rim would lose its contact point.
         ("crown_radius_m", "0.02"),
+        // Kalker's coefficients: positive, finite, below 100.
+        ("creep_c11", "0.0"),
+        ("creep_c22", "-3.7"),
+        ("creep_c33", "1e9"),
         ("link_mass_kg", "0.0"),
         ("link_mass_kg", "-0.3"),
         ("spring_stiffness_n_per_m", "0.0"),

@@ -312,3 +312,28 @@ fn implicit_substeps_resolve_gross_slip() {
     }
     assert!((plain[1] - fine[1]).abs() > 0.3, "{plain:?} vs {fine:?}");
 }
+
+/// The creep coefficients from the scene replace the table's. At α = 0 the output wheel does
+/// not spin, so its creep is Kalker's linear creep: doubling C₁₁ halves the ratio error's load
+/// part (the rig under 20 mN·m against the light rig) within 5 %.
+#[test]
+fn a_scene_creep_coefficient_sets_the_longitudinal_creep() {
+    let name = "gear/rig-alpha0";
+    let loaded_src = src(name).replace("load_torque_n_m = 0.0005", "load_torque_n_m = 0.02");
+    let c11 = nhsim_contact::kalker::table(1.0, 0.3).0;
+    let with_c11 = |text: &str| {
+        let t = text.replace(
+            "[dynamic]",
+            &format!("[dynamic]\ncreep_c11 = {}", 2.0 * c11),
+        );
+        rig_ratio_error(&run_src(name, &t, PlantKind::Dynamic))
+    };
+    let light = rig_ratio_error(&run(name, PlantKind::Dynamic));
+    let loaded = rig_ratio_error(&run_src(name, &loaded_src, PlantKind::Dynamic));
+    let creep = loaded - light;
+    let creep_stiff = with_c11(&loaded_src) - with_c11(src(name));
+    assert!(
+        (creep_stiff / creep - 0.5).abs() < 0.025,
+        "load part {creep} → {creep_stiff} with C₁₁ doubled"
+    );
+}

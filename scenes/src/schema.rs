@@ -325,6 +325,13 @@ pub struct DynamicSpec {
     /// Creepage (slip speed / rolling speed) above which a sliding contact counts as gross
     /// slip (default 0.01).
     pub gross_slip_creepage: Option<f64>,
+    /// Kalker's longitudinal creep coefficient C₁₁, in (0, 100) (default: Kalker's table for
+    /// the contacts' patch and material).
+    pub creep_c11: Option<f64>,
+    /// Lateral C₂₂, in (0, 100) (default: the table).
+    pub creep_c22: Option<f64>,
+    /// Spin C₃₃, in (0, 100) (default: the table's circle value carried to the patch).
+    pub creep_c33: Option<f64>,
     /// Shaft torsional stiffness [N·m/rad] (default 20).
     pub shaft_stiffness_n_m_per_rad: Option<f64>,
     /// Shaft damping [N·m·s/rad] (default 2e-3).

@@ -133,6 +133,19 @@ pub(crate) fn dynamic(
     p.contact.material = material.clone();
     p.contact.mu = nonneg("mu", d.mu, 0.1)?;
     p.contact.gross_slip_creepage = pos("gross_slip_creepage", d.gross_slip_creepage, 0.01)?;
+    for (i, (k, x)) in [
+        ("creep_c11", d.creep_c11),
+        ("creep_c22", d.creep_c22),
+        ("creep_c33", d.creep_c33),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        if let Some(c) = x {
+            v.range(&f(k), c, 0.0, 100.0, false)?;
+        }
+        p.contact.creep_override[i] = x;
+    }
     p.shaft.stiffness_n_m_per_rad = pos(
         "shaft_stiffness_n_m_per_rad",
         d.shaft_stiffness_n_m_per_rad,
