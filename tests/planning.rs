@@ -98,6 +98,7 @@ fn sim1_unscaled_is_predicted_to_slip_at_gear_1_ow2_and_does() {
     assert!(onset < 0.1, "predicted onset {onset} s");
     let s = run("paper/sim1", PlantKind::Dynamic);
     let d = s.dynamic.as_ref().unwrap();
+    assert_eq!(d.gears[0].contacts[3].name, "OW2");
     let plant_ow2 = d.gears[0].contacts[3]
         .first_gross_slip_s
         .expect("OW2 slips");
@@ -113,7 +114,7 @@ fn experiment_a_is_predicted_to_saturate_without_slip_and_does() {
     let p = plan("paper/expA");
     assert_eq!(p.report.verdict, Verdict::Saturates);
     assert!(predicted_onset(&p).is_none());
-    assert!(!p.report.velocity_steps.is_empty());
+    assert_eq!(p.report.velocity_steps.first().map(|v| v.t_s), Some(0.0));
     let s = run("paper/expA", PlantKind::Dynamic);
     let d = s.dynamic.as_ref().unwrap();
     assert!(first_gross_slip(&s).is_none(), "{:?}", first_gross_slip(&s));
@@ -136,7 +137,12 @@ fn sim1_limits_keeps_the_path_and_is_predicted_to_execute() {
     assert!((planner.margin - 0.8).abs() < 1e-12);
     assert!(planner.duration_s < 11.0, "{} s", planner.duration_s);
     assert!(planner.duration_s > 1.0, "{} s", planner.duration_s);
-    assert!(p.report.peak_ratio <= 1.0, "{}", p.report.peak_ratio);
+    // Required over available, within the margin (the refinement accepts 1 % over it).
+    assert!(
+        p.report.peak_ratio <= planner.margin * 1.01 + 1e-9,
+        "{}",
+        p.report.peak_ratio
+    );
     let k = run("paper/sim1-limits", PlantKind::Kinematic);
     assert!(k.error_index_deg < 1e-6, "E = {}", k.error_index_deg);
     assert!((k.duration_s - planner.duration_s).abs() < 1e-3 + k.duration_s * 1e-3);
@@ -259,8 +265,8 @@ const DILATED: [(&str, &str); 2] = [
 ];
 
 /// Time dilation keeps a feedback law's path: on the kinematic plant the dilated sim 4 ends,
-/// when its clock reads 20 s, where the undilated law ends at t = 20 s (to 1e-3°, the RK4 error
-/// of the longer run), after more simulated time.
+/// when its clock reads 20 s, where the undilated law ends at t = 20 s (to 0.01°: RK4 over the
+/// longer run, 3e-3° on sim 3), after more simulated time.
 #[test]
 fn dilation_keeps_the_feedback_laws_path_on_the_kinematic_plant() {
     for (plain, dilated) in DILATED {
@@ -277,6 +283,8 @@ fn dilation_keeps_the_feedback_laws_path_on_the_kinematic_plant() {
             "{dilated}: {} s",
             b.duration_s
         );
+        assert_eq!(a.final_theta_deg.len(), 3);
+        assert_eq!(b.final_theta_deg.len(), 3);
         for (x, y) in a.final_theta_deg.iter().zip(&b.final_theta_deg) {
             assert!(
                 (x - y).abs() < 1e-2,
@@ -305,6 +313,8 @@ fn dilated_feedback_on_the_dynamic_plant_follows_the_kinematic_plant() {
         );
         assert!(!dy.torque_saturated, "{dilated}");
         assert!((s.dilation.unwrap().clock_s - k.duration_s).abs() < 1e-9);
+        assert_eq!(s.final_theta_deg.len(), k.final_theta_deg.len());
+        assert_eq!(k.final_theta_deg.len(), 3);
         for (x, y) in k.final_theta_deg.iter().zip(&s.final_theta_deg) {
             assert!(
                 (x - y).abs() < 0.5,

@@ -109,7 +109,7 @@ impl Fastsim {
     /// as a Euclidean norm), reaches 3. This follows the blending of Vollebregt's modified
     /// FASTSIM (the CONTACT code's simplified theory), with the creepage made dimensionless
     /// component by component; without it the full-slip longitudinal stiffness under saturated spin
-    /// is L₃/L₁ = 3πC₁₁/(32C₂₃) ≈ 0.84 of Coulomb's.
+    /// is L₃/L₁ = 3πC₁₁√(a/b)/(32C₂₃) of Coulomb's (0.84 on the circle).
     pub fn flexibilities_at(&self, xi: f64, eta: f64, phi: f64) -> [f64; 3] {
         let [l1, l2, l3] = self.flexibilities();
         let c = (self.a * self.b).sqrt();
@@ -242,6 +242,7 @@ mod tests {
             let mu_n = f.mu * f.normal_n;
             assert!((r.fx + mu_n).abs() < 0.005 * mu_n, "{bound:?}: {}", r.fx);
             let r = f.solve(0.06, 0.08, 0.0);
+            assert!(r.fx < 0.0 && r.fy < 0.0, "{r:?}");
             assert!((r.fx.hypot(r.fy) - mu_n).abs() < 0.005 * mu_n, "{r:?}");
             assert!((r.fy / r.fx - 0.08 / 0.06).abs() < 1e-3, "{r:?}");
         }
@@ -260,13 +261,22 @@ mod tests {
             r.mz / mu_n_a
         );
         assert!(r.mz < 0.0);
-        assert!(r.fx.abs() < 0.01 * f.mu * f.normal_n);
+        let mu_n = f.mu * f.normal_n;
+        assert!(
+            r.fx.abs() < 0.01 * mu_n && r.fy.abs() < 0.01 * mu_n,
+            "{r:?}"
+        );
         f.bound = Bound::Parabolic;
         let r = f.solve(0.0, 0.0, 1e5);
         assert!(
             (r.mz.abs() / mu_n_a - 8.0 / 15.0).abs() < 0.01,
             "{}",
             r.mz / mu_n_a
+        );
+        assert!(r.mz < 0.0);
+        assert!(
+            r.fx.abs() < 0.01 * mu_n && r.fy.abs() < 0.01 * mu_n,
+            "{r:?}"
         );
     }
 

@@ -63,7 +63,8 @@ const A_GE_B: [[[f64; 3]; 3]; ROWS] = [
     [[3.40, 4.12, 5.20], [3.40, 3.67, 3.98], [1.33, 1.47, 1.63]],
 ];
 
-/// C₃₃ of the circle at ν = 0, 0.25, 0.5: not in Table E.3; from an independent numerical
+/// C₃₃ of the circle at ν = 0, 0.25, 0.5: not among the columns of the table as the CONTACT
+/// code types it (C₁₁, C₂₂, C₂₃); from an independent numerical
 /// solution of Kalker's linear theory (±0.01). At ν = 0.25 it is the 1.19 of Kalker's 1967
 /// thesis that Johnson (*Contact Mechanics*, 1985, Table 8.1) reproduces.
 const C33_CIRCLE: [f64; 3] = [1.21, 1.19, 1.16];

@@ -218,14 +218,32 @@ mod tests {
         }
     }
 
+    /// Indefinite in a gear block or in the joint rates' Schur complement: refused, either way.
     #[test]
     fn an_indefinite_system_is_refused() {
-        let mut a = structured(3, 3, 1);
-        a[(5, 5)] = -1e3;
-        let mut b = DVector::zeros(a.nrows());
-        assert_eq!(
-            ChainSolver::new(3, 3).solve(&a, &mut b),
-            Err(NotPositiveDefinite)
-        );
+        for at in [5, 1] {
+            let mut a = structured(3, 3, 1);
+            a[(at, at)] = -1e3;
+            let mut b = DVector::zeros(a.nrows());
+            assert_eq!(
+                ChainSolver::new(3, 3).solve(&a, &mut b),
+                Err(NotPositiveDefinite),
+                "at {at}"
+            );
+        }
+    }
+
+    /// The workspace is reused between steps: a second solve is as exact as the first.
+    #[test]
+    fn a_reused_workspace_solves_again() {
+        let mut solver = ChainSolver::new(4, 4);
+        for seed in [3, 11] {
+            let a = structured(4, 4, seed);
+            let b = DVector::from_fn(a.nrows(), |i, _| (i as f64 * 0.11).cos());
+            let want = a.clone().cholesky().unwrap().solve(&b);
+            let mut x = b.clone();
+            solver.solve(&a, &mut x).unwrap();
+            assert!((&x - &want).amax() / want.amax() < 1e-12);
+        }
     }
 }
