@@ -104,6 +104,21 @@ impl AffineVec {
     fn part(&self, f: impl Fn(&Affine) -> f64) -> Vector3<f64> {
         Vector3::new(f(&self.0[0]), f(&self.0[1]), f(&self.0[2]))
     }
+
+    /// A linear map applied to each of the three parts (s̈, ṡ², constant): the N affine
+    /// results.
+    fn map<const N: usize>(&self, f: impl Fn(Vector3<f64>) -> [f64; N]) -> [Affine; N] {
+        let (u, x, c) = (
+            f(self.part(|v| v.u)),
+            f(self.part(|v| v.x)),
+            f(self.part(|v| v.c)),
+        );
+        std::array::from_fn(|i| Affine {
+            u: u[i],
+            x: x[i],
+            c: c[i],
+        })
+    }
 }
 
 /// What one contact must pass at a path point.
@@ -377,18 +392,9 @@ impl GearModel {
                     (0..3).map(|i| a[(i, c)] * lam[i]).sum::<f64>() / weights[c]
                 })
             };
-            let (yu, yx, yc) = (
-                solve(rest.part(|v| v.u)),
-                solve(rest.part(|v| v.x)),
-                solve(rest.part(|v| v.c)),
-            );
-            let y = |c: usize| Affine {
-                u: yu[c],
-                x: yx[c],
-                c: yc[c],
-            };
-            roll[IW] = y(0);
-            let lateral: [Affine; 5] = std::array::from_fn(|wi| y(1 + wi));
+            let y = rest.map(solve);
+            roll[IW] = y[0];
+            let lateral: [Affine; 5] = std::array::from_fn(|wi| y[1 + wi]);
             // Force balance: m (a_c − g) = Σ N n + Σ f, with the springs' forces at SW₁, SW₂.
             let mut sum_f = AffineVec::default();
             for wi in 0..5 {
@@ -413,22 +419,15 @@ impl GearModel {
                 Vector3::new(fr[OW2].n.x, fr[OW2].n.y, fr[OW2].n.z),
             ]);
             let lu = nm.lu();
-            let nsolve = |b: Vector3<f64>| lu.solve(&b).unwrap_or_else(Vector3::zeros);
-            let (nu, nx, nc) = (
-                nsolve(need.part(|v| v.u)),
-                nsolve(need.part(|v| v.x)),
-                nsolve(need.part(|v| v.c)),
-            );
-            let normal = |i: usize| Affine {
-                u: nu[i],
-                x: nx[i],
-                c: nc[i],
-            };
+            let n = need.map(|b| {
+                let x = lu.solve(&b).unwrap_or_else(Vector3::zeros);
+                [x[0], x[1], x[2]]
+            });
             let normals = [
-                normal(0),
+                n[0],
                 Affine::constant(n_sw1),
-                normal(1),
-                normal(2),
+                n[1],
+                n[2],
                 Affine::constant(n_sw2),
             ];
             for wi in 0..5 {
