@@ -1,5 +1,5 @@
-//! The scene fields a sweep may set, with their kinds, and the short aliases of the issue's
-//! examples (`gear.preload_n` for `dynamic.preload_n`, `material.mu` for `dynamic.mu`,
+//! The scene fields a sweep may set, with their kinds, and the short aliases the design-study examples
+//! examples use (`gear.preload_n` for `dynamic.preload_n`, `material.mu` for `dynamic.mu`,
 //! `controller.a0` for `controller.pseudolinear.a0_radps`).
 
 use super::SweepError;
