@@ -1,4 +1,4 @@
-//! The scene fields a sweep may set, with their kinds, and the short aliases the design-study examples
+//! The scene fields a sweep may set, with their kinds, and the short aliases the design-study
 //! examples use (`gear.preload_n` for `dynamic.preload_n`, `material.mu` for `dynamic.mu`,
 //! `controller.a0` for `controller.pseudolinear.a0_radps`).
 
