@@ -86,7 +86,7 @@ fn dilated_sim4(sim_s: f64) -> (Duration, Duration) {
         let s0 = Instant::now();
         ctrl.sample(t, &y).unwrap();
         in_ctrl += s0.elapsed();
-        plant.step(dt, &mut ctrl).unwrap();
+        plant.step(dt, &ctrl).unwrap();
     }
     (in_ctrl, start.elapsed())
 }

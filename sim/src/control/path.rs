@@ -124,9 +124,9 @@ mod tests {
             let u = plan.inputs(s).unwrap();
             let mut th = [0.0; 3];
             let phi_dot = velocity(&k, &p.configuration(), u, &mut th);
-            for j in 0..3 {
+            for (j, (dq, want)) in p.dq.iter().zip(&th).enumerate() {
                 assert!(
-                    (p.dq[j] - th[j]).abs() < 1e-9 * (1.0 + th[j].abs()),
+                    (dq - want).abs() < 1e-9 * (1.0 + want.abs()),
                     "θ′{j} at {s}"
                 );
             }

@@ -34,6 +34,9 @@ pub struct ChainSolver {
     l: Vec<Block>,
     /// Right-hand sides per gear: column 0 is b_G, columns 1…nq are A_GQ's.
     rhs: Vec<Vec<Col>>,
+    /// The Schur complement on the joint rates and its right-hand side.
+    schur: DMatrix<f64>,
+    schur_rhs: DVector<f64>,
 }
 
 /// The system is not positive definite.
@@ -49,6 +52,8 @@ impl ChainSolver {
             c: vec![Block::zeros(); gears],
             l: vec![Block::zeros(); gears],
             rhs: vec![vec![Col::zeros(); nq + 1]; gears],
+            schur: DMatrix::zeros(nq, nq),
+            schur_rhs: DVector::zeros(nq),
         }
     }
 
@@ -136,8 +141,7 @@ impl ChainSolver {
         }
         if nq > 0 {
             // Schur complement on the joint rates.
-            let mut s = DMatrix::zeros(nq, nq);
-            let mut r = DVector::zeros(nq);
+            let (s, r) = (&mut self.schur, &mut self.schur_rhs);
             for i in 0..nq {
                 r[i] = b[i];
                 for j in 0..nq {
@@ -152,15 +156,18 @@ impl ChainSolver {
                     }
                 }
             }
-            let chol = s.cholesky().ok_or(NotPositiveDefinite)?;
-            let xq = chol.solve(&r);
+            // In place: the factor overwrites S, the solution r.
+            if !cholesky_in_place(s) {
+                return Err(NotPositiveDefinite);
+            }
+            solve_in_place(s, r);
             for i in 0..nq {
-                b[i] = xq[i];
+                b[i] = r[i];
             }
             for g in 0..gears {
                 let mut x = self.rhs[g][0];
                 for q in 0..nq {
-                    x -= self.rhs[g][q + 1] * xq[q];
+                    x -= self.rhs[g][q + 1] * r[q];
                 }
                 b.rows_mut(at(g), M).copy_from(&x);
             }
@@ -170,6 +177,50 @@ impl ChainSolver {
             }
         }
         Ok(())
+    }
+}
+
+/// Cholesky factorisation S = L Lᵀ in place (L in the lower triangle); false if S is not
+/// positive definite.
+fn cholesky_in_place(s: &mut DMatrix<f64>) -> bool {
+    let n = s.nrows();
+    for j in 0..n {
+        let mut d = s[(j, j)];
+        for k in 0..j {
+            d -= s[(j, k)] * s[(j, k)];
+        }
+        if d <= 0.0 || d.is_nan() {
+            return false;
+        }
+        let d = d.sqrt();
+        s[(j, j)] = d;
+        for i in j + 1..n {
+            let mut v = s[(i, j)];
+            for k in 0..j {
+                v -= s[(i, k)] * s[(j, k)];
+            }
+            s[(i, j)] = v / d;
+        }
+    }
+    true
+}
+
+/// Solves L Lᵀ x = r in place, L from [`cholesky_in_place`].
+fn solve_in_place(l: &DMatrix<f64>, r: &mut DVector<f64>) {
+    let n = l.nrows();
+    for i in 0..n {
+        let mut v = r[i];
+        for k in 0..i {
+            v -= l[(i, k)] * r[k];
+        }
+        r[i] = v / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut v = r[i];
+        for k in i + 1..n {
+            v -= l[(k, i)] * r[k];
+        }
+        r[i] = v / l[(i, i)];
     }
 }
 
