@@ -170,19 +170,26 @@ fn nhsim() -> Command {
     Command::cargo_bin("nhsim").unwrap()
 }
 
-#[test]
-fn plan_cli_reports_json_and_draws_the_margin_plot() {
-    let dir = tempfile::tempdir().unwrap();
-    let png = dir.path().join("margin.png");
+/// `nhsim plan ARGS… --json`, which must succeed, as JSON (checked to hold no NaN).
+fn plan_json(args: &[&str]) -> serde_json::Value {
     let out = nhsim()
-        .args(["plan", "paper/sim1-limits", "--json", "--plot"])
-        .arg(&png)
+        .arg("plan")
+        .args(args)
+        .arg("--json")
         .assert()
         .success()
         .get_output()
         .stdout
         .clone();
-    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    assert!(!String::from_utf8_lossy(&out).contains("NaN"));
+    serde_json::from_slice(&out).unwrap()
+}
+
+#[test]
+fn plan_cli_reports_json_and_draws_the_margin_plot() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("margin.png");
+    let v = plan_json(&["paper/sim1-limits", "--plot", png.to_str().unwrap()]);
     assert_eq!(v["report"]["verdict"], "executes");
     assert_eq!(v["report"]["gears"].as_array().unwrap().len(), 3);
     assert!(v["planner"]["duration_s"].as_f64().unwrap() > 1.0);
@@ -207,19 +214,11 @@ fn plan_cli_gives_a_verdict_for_a_load_no_speed_can_carry() {
         .replace("load_torque_n_m = 0.06", "load_torque_n_m = 0.5")
         .replace("ramp_s = 1.0", "ramp_s = 0.01");
     std::fs::write(&f, text).unwrap();
-    let out = nhsim()
-        .args(["plan", f.to_str().unwrap(), "--json"])
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
-    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    let v = plan_json(&[f.to_str().unwrap()]);
     assert_eq!(v["report"]["verdict"], "slips");
     let ow1 = &v["report"]["gears"][0][2];
     assert_eq!(ow1["name"], "OW1");
     assert!(ow1["onset_s"].as_f64().unwrap() < 0.01, "{ow1}");
-    assert!(!String::from_utf8_lossy(&out).contains("NaN"));
 }
 
 #[test]
