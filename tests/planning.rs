@@ -170,6 +170,21 @@ fn nhsim() -> Command {
     Command::cargo_bin("nhsim").unwrap()
 }
 
+/// Writes `text` to `bad.toml` and runs `nhsim CMD bad.toml --json`: it must exit 2 without a
+/// panic; its message.
+fn rejected(cmd: &str, text: &str) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("bad.toml");
+    std::fs::write(&f, text).unwrap();
+    let a = nhsim()
+        .args([cmd, f.to_str().unwrap(), "--json"])
+        .assert()
+        .code(2);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(!err.contains("panicked"), "{err}");
+    err
+}
+
 /// `nhsim plan ARGS… --json`, which must succeed, as JSON (checked to hold no NaN).
 fn plan_json(args: &[&str]) -> serde_json::Value {
     let out = nhsim()
@@ -224,18 +239,10 @@ fn plan_cli_gives_a_verdict_for_a_load_no_speed_can_carry() {
 #[test]
 fn margin_outside_zero_one_is_rejected_naming_the_field_and_range() {
     for bad in ["0.0", "1.5", "-0.2"] {
-        let dir = tempfile::tempdir().unwrap();
-        let f = dir.path().join("bad.toml");
         let text = src("paper/sim1-limits").replace("margin = 0.8", &format!("margin = {bad}"));
-        std::fs::write(&f, &text).unwrap();
         let line = text.lines().position(|l| l.contains("margin =")).unwrap() + 1;
         for cmd in ["run", "plan"] {
-            let a = nhsim()
-                .args([cmd, f.to_str().unwrap()])
-                .arg("--json")
-                .assert()
-                .code(2);
-            let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+            let err = rejected(cmd, &text);
             assert!(err.contains(&format!("bad.toml:{line}:")), "{err}");
             assert!(err.contains("margin"), "{err}");
             assert!(err.contains("(0, 1]"), "{err}");
@@ -245,15 +252,8 @@ fn margin_outside_zero_one_is_rejected_naming_the_field_and_range() {
 
 #[test]
 fn u1_max_in_limits_mode_is_rejected() {
-    let dir = tempfile::tempdir().unwrap();
-    let f = dir.path().join("bad.toml");
     let text = src("paper/sim1-limits").replace("margin = 0.8", "margin = 0.8, u1_max_radps = 0.3");
-    std::fs::write(&f, &text).unwrap();
-    let a = nhsim()
-        .args(["run", f.to_str().unwrap(), "--json"])
-        .assert()
-        .code(2);
-    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    let err = rejected("run", &text);
     assert!(err.contains("u1_max_radps"), "{err}");
 }
 
@@ -337,27 +337,18 @@ fn time_dilation_margin_and_update_period_are_validated() {
             "[0.001, 1]",
         ),
     ] {
-        let dir = tempfile::tempdir().unwrap();
-        let f = dir.path().join("bad.toml");
-        let text = src("paper/sim4-limits").replace("margin = 0.8", bad);
-        std::fs::write(&f, &text).unwrap();
-        let a = nhsim()
-            .args(["run", f.to_str().unwrap(), "--json"])
-            .assert()
-            .code(2);
-        let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+        let err = rejected(
+            "run",
+            &src("paper/sim4-limits").replace("margin = 0.8", bad),
+        );
         assert!(err.contains(field), "{err}");
         assert!(err.contains(range), "{err}");
     }
     // A limit-aware key on a law that cannot use it: the open-loop law has no time_dilation.
-    let dir = tempfile::tempdir().unwrap();
-    let f = dir.path().join("bad.toml");
     let text = src("paper/sim1").replace(
         "duration_s = 10.0",
         "duration_s = 10.0\ntime_dilation = { margin = 0.8 }",
     );
-    std::fs::write(&f, &text).unwrap();
-    let a = nhsim().args(["run", f.to_str().unwrap()]).assert().code(2);
-    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    let err = rejected("run", &text);
     assert!(err.contains("time_dilation"), "{err}");
 }
