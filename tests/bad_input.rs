@@ -126,6 +126,7 @@ fn catalogue() -> Vec<Case> {
         // Kalker's coefficients: positive, finite, below 100.
         ("creep_c11", "0.0"),
         ("creep_c22", "-3.7"),
+        ("creep_c23", "inf"),
         ("creep_c33", "1e9"),
         ("link_mass_kg", "0.0"),
         ("link_mass_kg", "-0.3"),

@@ -74,8 +74,9 @@ fn overload_beyond_mu_n_r_slips_while_creep_below_it_stays_small() {
 
 /// The rolling margin of the loaded rig's OW₁ is its friction limit over the load it carries:
 /// μ N r_O / T_load with the window's mean normal force (1.83 at 20 mN·m and 50 N), to 3 %
-/// (the minimum over the run against the window's mean; measured 0.14 %). Spin fills OW₁'s
-/// friction budget for 97 % of the run, which the margin does not count.
+/// (the minimum over the run against the window's mean; measured 0.14 %). Spin and the load
+/// use more than 90 % of OW₁'s friction budget (measured 93 %), which the margin does not
+/// count, without reaching the budget's cap.
 #[test]
 fn rolling_margin_is_the_friction_limit_over_the_transmitted_torque() {
     let s = run("gear/rig-loaded", PlantKind::Dynamic);
@@ -84,15 +85,15 @@ fn rolling_margin_is_the_friction_limit_over_the_transmitted_torque() {
     let ow1 = &d.gears[0].contacts[2];
     let want = rig.friction_limit_torque_n_m / rig.load_torque_n_m;
     eprintln!(
-        "OW1 rolling margin {:.4} vs μNr/T {want:.4}; budget full {:.2} of the run",
-        ow1.min_rolling_margin, ow1.slip_fraction
+        "OW1 rolling margin {:.4} vs μNr/T {want:.4}; budget use {:.3}",
+        ow1.min_rolling_margin, ow1.max_traction_ratio
     );
     assert!(
         (ow1.min_rolling_margin / want - 1.0).abs() < 0.03,
         "{} vs {want}",
         ow1.min_rolling_margin
     );
-    assert!(ow1.slip_fraction > 0.5 && ow1.gross_slip_fraction == 0.0);
+    assert!(ow1.max_traction_ratio > 0.9 && ow1.gross_slip_fraction == 0.0);
 }
 
 #[test]

@@ -19,6 +19,7 @@ fn fast_path(c: &mut Criterion) {
         slip_velocity: [1e-6, 2e-7],
         spin_rate: 0.01,
         rolling_speed: 0.05,
+        surfaces_along_x: false,
     };
     c.bench_function("hertz_patch", |b| b.iter(|| h.patch(black_box(83.0))));
     c.bench_function("hertz_force_from_approach", |b| {

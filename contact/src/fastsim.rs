@@ -194,6 +194,87 @@ impl Fastsim {
     }
 }
 
+/// The largest gap between a traction law's steady state and FASTSIM on one component.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Gap {
+    /// |law − FASTSIM| in μN (forces) or μNc (moment).
+    pub gap: f64,
+    /// Where: normal force [N], ξ, η, φ [rad/m].
+    pub at: [f64; 4],
+    /// The law's and FASTSIM's values there, in the same units.
+    pub law: f64,
+    pub fastsim: f64,
+}
+
+/// The gears' operating range of creepages for [`law_agreement`]: ξ and η from the linear range
+/// to several times saturation, φ up to tan 85°/R for a ball of 16 mm radius, at 20, 50, 120 N.
+pub const AGREEMENT_GRID: ([f64; 3], [f64; 9], [f64; 6], [f64; 13]) = (
+    [20.0, 50.0, 120.0],
+    [0.0, 1e-5, 3e-5, 1e-4, 3e-4, 6e-4, 1e-3, 2e-3, 3e-3],
+    [0.0, 1e-5, 1e-4, 3e-4, 6e-4, 1e-3],
+    [
+        0.0, 1.0, 3.0, 6.0, 10.0, 15.0, 20.0, 30.0, 50.0, 100.0, 200.0, 300.0, 700.0,
+    ],
+);
+
+/// The runtime law's steady state against FASTSIM over [`AGREEMENT_GRID`] on the patches
+/// `patch_at(N)` gives, both on Kalker's coefficients of the patch at Poisson's ratio `nu`: the
+/// worst gap in Fₓ, F_y (in μN) and M_z (in μNc).
+pub fn law_agreement(
+    law: &crate::traction::TractionLaw,
+    patch_at: impl Fn(f64) -> crate::hertz::Patch,
+    nu: f64,
+) -> [Gap; 3] {
+    use crate::traction::{ContactKinematics, CreepCoefficients};
+    let (loads, xis, etas, phis) = AGREEMENT_GRID;
+    let mut worst = [Gap::default(); 3];
+    for n in loads {
+        let patch = patch_at(n);
+        let k = KalkerCoefficients::for_patch(patch.a_x, patch.a_y, nu);
+        let mut law = *law;
+        law.creep = CreepCoefficients {
+            c11: k.c11,
+            c22: k.c22,
+            c23: k.c23,
+            c33: k.c33,
+        };
+        let fs = Fastsim::new(patch.a_x, patch.a_y, n, law.mu, law.moduli.g_combined, k);
+        let mu_n = law.mu * n;
+        let mu_nc = mu_n * patch.c();
+        let v = 0.2;
+        for xi in xis {
+            for eta in etas {
+                for phi in phis {
+                    let kin = ContactKinematics {
+                        slip_velocity: [xi * v, eta * v],
+                        spin_rate: phi * v,
+                        rolling_speed: v,
+                        surfaces_along_x: false,
+                    };
+                    let t = law.steady(&kin, &patch);
+                    let r = fs.solve(xi, eta, phi);
+                    let pairs = [
+                        (t.force[0] / mu_n, r.fx / mu_n),
+                        (t.force[1] / mu_n, r.fy / mu_n),
+                        (t.spin_torque / mu_nc, r.mz / mu_nc),
+                    ];
+                    for (w, (l, f)) in worst.iter_mut().zip(pairs) {
+                        if (l - f).abs() > w.gap {
+                            *w = Gap {
+                                gap: (l - f).abs(),
+                                at: [n, xi, eta, phi],
+                                law: l,
+                                fastsim: f,
+                            };
+                        }
+                    }
+                }
+            }
+        }
+    }
+    worst
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

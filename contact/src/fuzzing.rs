@@ -45,6 +45,7 @@ pub fn exercise(data: &[u8]) -> Result<(), String> {
         slip_velocity: [get(10, 1e-4), get(11, 0.0)],
         spin_rate: get(12, 1.0),
         rolling_speed: get(13, 0.1).abs(),
+        surfaces_along_x: get(10, 1e-4) < 0.0,
     };
     let steps = (get(14, 3.0).abs() as usize).min(64);
 

@@ -1,31 +1,43 @@
 //! Stateful tangential contact law for rolling, creeping and sliding steel contacts.
 //!
 //! ## Model
-//! Each contact keeps an elastic pre-sliding ("bristle") state: a tangential displacement
-//! u = (uₓ, u_y) [m] and a torsional rotation θ [rad] of the patch. Per step, with relative
-//! surface velocity v (body 1 relative to body 2, in the contact frame), relative spin ω about
-//! the normal and rolling speed V ≥ 0:
-//!
-//!   u̇ = v − (V/λ) u,  θ̇ = ω − (V/λ_s) θ,  F = −k_t u − c u̇,  M = −k_θ θ − c_θ θ̇,
+//! Each contact keeps an elastic pre-sliding ("bristle") state u = (uₓ, u_y, θ): a tangential
+//! displacement [m] and a torsional rotation [rad] of the patch, whose spring gives the
+//! traction F = −K u, K = diag(k_t, k_t, k_θ):
 //!
 //! - k_t = 8G*c (Mindlin 1949, tangential stiffness of the patch; c = √(aₓa_y)),
-//!   k_θ = (16/3)Ĝc³ (Lubkin 1951, torsional stiffness of a bonded circle; Ĝ = series modulus);
-//! - the relaxation lengths λ = G c² C₁₁/k_t (C₂₂ for y) and λ_s = G c⁴ C₃₃/k_θ make the
-//!   steady state obey Kalker's linear theory (Kalker 1967; Johnson 1985 §8.2):
-//!   Fₓ = −G c² C₁₁ ξₓ, F_y = −G c² C₂₂ ξ_y, M_z = −G c⁴ C₃₃ φ with creepages ξ = v/V, φ = ω/V
-//!   (the lateral–spin coupling C₂₃ is neglected). At V = 0 the state is a pure spring: stiction.
-//!   This is the "transient" or relaxation-length form of rolling contact (Pacejka, *Tyre and
-//!   Vehicle Dynamics*, ch. 7; Shen, Hedrick & Elkins 1983 saturate Kalker the same way).
-//! - Coulomb's cap: the force and spin torque share one friction budget,
-//!   (|F|/μN)² + (M/M_s)² ≤ 1 with M_s = s μ N c the full-slip spin torque
-//!   ([`crate::limits::spin_coefficient`]). Beyond it the contact slides: both are scaled onto
-//!   the limit and the elastic state is reset to the capped force. So spin creep eats part of
-//!   the μN budget, as on the gear's equator wheels.
+//!   k_θ = (16/3)Ĝc³ (Lubkin 1951, torsional stiffness of a bonded circle; Ĝ = series modulus).
+//!
+//! Per step, with relative surface velocity s (body 1 relative to body 2, in the contact frame:
+//! rolling, lateral, spin rate about the normal) and rolling speed V ≥ 0:
+//!
+//!   u̇ = s − V g(r) R u − γ P u.
+//!
+//! - **Relaxation (Kalker's linear theory).** R = C⁻¹K/G with Kalker's creep matrix
+//!   C = diag(c²C₁₁) ⊕ [[c²C₂₂, t_y c³C₂₃], [−t_m c³C₂₃, c⁴C₃₃]], so that in steady rolling
+//!   below saturation F = −G C ξ/g: Fₓ = −Gc²C₁₁ξ, F_y = −G(c²C₂₂η + c³C₂₃φ),
+//!   M_z = −G(−c³C₂₃η + c⁴C₃₃φ) with creepages ξ, η = s/V and φ = ω/V (Kalker 1967; Johnson
+//!   1985 §8.2). At V = 0 the state is a pure spring: stiction. This is the relaxation-length
+//!   form of rolling contact (Pacejka, *Tyre and Vehicle Dynamics*, ch. 7).
+//! - **Saturation.** g(r) = 1/√(1 − w r²) ([`saturation`]) grows with the load r, the budget's
+//!   use with spin weighted by κ ([`SPIN_LOAD_WEIGHT`]): the steady force is the linear
+//!   theory's over g, so pure creepage follows Kalker's simplified theory on the Hertz
+//!   pressure (FASTSIM, [`crate::fastsim`]) instead of running linearly into a corner. The
+//!   coupling fades with the budget's use ρ, t_y = 1 − 0.3ρ²⁰, t_m = 1 − ρ ([`cross_fade`]),
+//!   as the adhesion zone that carries it shrinks. w, κ and the fades are fitted to FASTSIM.
+//! - **Coulomb's budget and the flow.** Force and spin torque share one friction budget,
+//!   ρ = √((|F|/μN)² + (M/M_s)²) ≤ 1, M_s = s μ N c the full-slip spin torque
+//!   ([`crate::limits::spin_coefficient`]). On it the contact slides with plastic rate γ P u,
+//!   P = diag(1, 1, β (k_θ/k_t)(μN/M_s)²): the sliding velocity follows the force in the
+//!   budget's metric, with β ([`flow_beta`]) such that rigid-plastic full slip is Coulomb's
+//!   over the Hertz patch at both ends of the Contensou coupling of spin and sliding.
 //! - Light viscous damping c = k_t τ_d on the bristle (τ_d in [`TractionLaw::damping_time_s`]).
 //!
-//! The relaxation term is integrated implicitly (u ← (u + v dt)/(1 + V dt/λ)) and the force is
-//! taken from the updated state, so the discrete law is unconditionally stable and dissipative
-//! over any closed cycle, and its steady creep equals Kalker's linear value exactly.
+//! In steady state every stiffness cancels: the creep forces depend on Kalker's coefficients,
+//! μN and the patch only, so full slip does not depend on the ratio of the elastic
+//! stiffnesses, which set only the transients. Since K is diagonal and the symmetric part of C
+//! is positive definite (for any fades in [0, 1]), the backward-Euler step below dissipates
+//! over any closed cycle; the coupling, antisymmetric, does no work in steady rolling.
 //!
 //! The normal force beside it is Hunt & Crossley's ([`crate::hunt_crossley`]).
 
@@ -39,7 +51,7 @@ pub struct CreepCoefficients {
     pub c11: f64,
     /// Lateral C₂₂.
     pub c22: f64,
-    /// Lateral–spin C₂₃ (not used by the law; kept for reports).
+    /// Lateral–spin C₂₃.
     pub c23: f64,
     /// Spin C₃₃.
     pub c33: f64,
@@ -84,6 +96,11 @@ pub struct ContactKinematics {
     pub spin_rate: f64,
     /// Rolling speed: mean speed of the surface points through the patch, ≥ 0 [m/s].
     pub rolling_speed: f64,
+    /// The surfaces pass through the patch along +x (the contact advances along −x over
+    /// them). Kalker's and FASTSIM's convention is the other way (particles enter at the
+    /// leading edge x = +a); the lateral–spin coupling, odd in the rolling direction, changes
+    /// sign here.
+    pub surfaces_along_x: bool,
 }
 
 /// Elastic pre-sliding state of one contact.
@@ -109,11 +126,10 @@ pub struct Traction {
     /// Use of the friction budget, √((|F|/μN)² + (M/M_s)²) ≤ 1.
     pub utilisation: f64,
     /// The step's stiffness against its inputs, ∂F/∂s (rolling, lateral) [N·s/m] and
-    /// ∂M/∂ω_spin [N·m·s/rad], per component. While stuck it is exact: from
-    /// F = −k((1 + τ_d/dt)u′ − (τ_d/dt)u₀), u′ = (u₀ + s dt)/(1 + V dt/λ), it is
-    /// −k(dt + τ_d)/(1 + V dt/λ). While sliding it is the secant at the step's plastic flow γ
-    /// (γ and the budget's scaling held fixed). An implicit integrator linearises the law
-    /// with it.
+    /// ∂M/∂ω_spin [N·m·s/rad], per component: from F = −K((1 + τ_d/dt)u′ − (τ_d/dt)u₀),
+    /// u′ = A⁻¹(u₀ + s dt), the diagonal of −K(dt + τ_d)A⁻¹ with the step's saturation g, fades
+    /// and plastic flow γ held fixed (exact up to their slopes, O(ρ) in the linear range). An implicit integrator
+    /// linearises the law with it.
     pub secant: [f64; 3],
 }
 
@@ -150,38 +166,59 @@ impl TractionLaw {
         16.0 / 3.0 * self.moduli.g_series * patch.c().powi(3)
     }
 
-    /// The law's steady state under constant kinematics — rolling creep, or steady sliding: one
-    /// step so long that the relaxation has run its course (V dt/λ = 1e9), from rest. The
-    /// steady state does not depend on the step or the start (see [`Self::step`]).
+    /// The law's steady state under constant kinematics — rolling creep, or steady sliding:
+    /// steps so long that the relaxation runs its course in each (V dt/λ = 1e9). The steady
+    /// state does not depend on the step or the start (see [`Self::step`]).
     pub fn steady(&self, kin: &ContactKinematics, patch: &Patch) -> Traction {
         let lam = self.relaxation_lengths(patch);
         let v = kin.rolling_speed.max(1e-12);
         let dt = 1e9 * lam[0].max(lam[1]).max(1e-12) / v;
-        self.step(&mut BristleState::default(), kin, patch, dt)
+        // The flow's spin weight is taken from the step's start: a few long steps, each from
+        // the last one's state, make it the steady state's own.
+        let mut st = BristleState::default();
+        let mut t = self.step(&mut st, kin, patch, dt);
+        for _ in 0..12 {
+            let prev = t;
+            t = self.step(&mut st, kin, patch, dt);
+            let df = (t.force[0] - prev.force[0]).hypot(t.force[1] - prev.force[1]);
+            if df <= 1e-13 * self.mu * patch.force_n {
+                break;
+            }
+        }
+        t
     }
 
-    /// How much traction the contact passes before it slips grossly: the magnitude of the
-    /// steady tangential force when it slips at `slip_speed` [m/s] in the unit direction `dir`
-    /// (rolling, lateral) while rolling at `rolling_speed` [m/s] and spinning at `spin_rate`
-    /// [rad/s] — spin takes its share of the friction budget [N].
+    /// How much traction the contact passes before it slips grossly: the steady tangential
+    /// force's component against the slip when it slips at `slip_speed` [m/s] in the unit
+    /// direction `dir` (rolling, lateral) while rolling at `rolling_speed` [m/s] and spinning
+    /// at `spin_rate` [rad/s] — spin takes its share of the friction budget, and the lateral
+    /// force spin itself drives (C₂₃) helps one way and hinders the other [N].
     pub fn capacity(
         &self,
         patch: &Patch,
         rolling_speed: f64,
         slip_speed: f64,
         spin_rate: f64,
+        surfaces_along_x: bool,
         dir: [f64; 2],
     ) -> f64 {
         let kin = ContactKinematics {
             slip_velocity: [slip_speed * dir[0], slip_speed * dir[1]],
             spin_rate,
             rolling_speed,
+            surfaces_along_x,
         };
         let f = self.steady(&kin, patch).force;
-        f[0].hypot(f[1])
+        (-(f[0] * dir[0] + f[1] * dir[1])).max(0.0)
     }
 
     /// Advances `state` by `dt` under `kin` on `patch`, returning the traction.
+    ///
+    /// Backward Euler of u̇ = s − V g(ρ) R u − γ P u (see the module's documentation): with
+    /// a = u₀ + s dt, the updated state is u = (I + V dt g R + x P)⁻¹ a, x = γ dt. While the
+    /// contact holds (x = 0) the utilisation ρ of the spring force −K u is the root of
+    /// util(u(g(ρ))) = ρ; past the budget ρ = 1 and x ≥ 0 is the root of util(u(x)) = 1. Both
+    /// are one-dimensional and monotone, solved by bracketed regula falsi.
     pub fn step(
         &self,
         state: &mut BristleState,
@@ -195,7 +232,6 @@ impl TractionLaw {
             return Traction::default();
         }
         let c = patch.c();
-        let g = self.moduli.g_combined;
         let kt = self.tangential_stiffness(patch);
         let kth = self.torsional_stiffness(patch);
         // A frictionless contact, or one so light that its patch underflows (c³ = 0; found by
@@ -211,113 +247,279 @@ impl TractionLaw {
                 ..Default::default()
             };
         }
-        let lam = [
-            g * c * c * self.creep.c11 / kt,
-            g * c * c * self.creep.c22 / kt,
-        ];
-        let lam_s = g * c.powi(4) * self.creep.c33 / kth;
-        let v_roll = kin.rolling_speed.max(0.0);
+        let f_max = self.mu * n;
+        let m_max = self.spin_coeff * f_max * c;
+        let k = [kt, kt, kth];
+        let sense = if kin.surfaces_along_x { -1.0 } else { 1.0 };
+        let relax = Relaxation::new(self, patch, kin.rolling_speed.max(0.0) * dt, sense);
         let old = *state;
-        // Relaxation factors D and the increments a = u₀ + s dt (rolling, lateral, spin).
-        let d = [
-            1.0 + v_roll * dt / lam[0],
-            1.0 + v_roll * dt / lam[1],
-            1.0 + v_roll * dt / lam_s,
-        ];
+        let olds = [old.u[0], old.u[1], old.theta];
         let inc = [
             old.u[0] + kin.slip_velocity[0] * dt,
             old.u[1] + kin.slip_velocity[1] * dt,
             old.theta + kin.spin_rate * dt,
         ];
-        let f_max = self.mu * n;
-        let m_max = self.spin_coeff * self.mu * n * c;
-        let k = [kt, kt, kth];
-        let cap = [f_max, f_max, m_max];
-        let olds = [old.u[0], old.u[1], old.theta];
-        let beta = self.damping_time_s / dt;
-        // Forces at plastic rate x = γ dt: u = a/(D + x), F = −k((1 + β)u − βu₀).
-        let at = |x: f64| {
-            let mut u = [0.0; 3];
-            let mut f = [0.0; 3];
-            for i in 0..3 {
-                u[i] = inc[i] / (d[i] + x);
-                f[i] = -k[i] * ((1.0 + beta) * u[i] - beta * olds[i]);
-            }
-            (u, f)
-        };
-        let util_of =
-            |f: &[f64; 3]| ((f[0].hypot(f[1]) / f_max).powi(2) + (f[2] / m_max).powi(2)).sqrt();
-        let (mut u, mut f) = at(0.0);
-        let util = util_of(&f);
-        let sliding = util > 1.0;
-        let h = dt * (1.0 + beta);
-        let mut secant = [0, 1, 2].map(|i| -k[i] * h / d[i]);
-        if sliding {
-            // Backward Euler of the bristles with radial plastic flow in the budget's scaled
-            // space, u̇ = s − (V/λ)u − γu: find x = γ dt ≥ 0 that puts the elastic force on
-            // the budget, Σ (k a/(cap (D + x)))² = 1. Its steady state, u = s/(V/λ + γ), does
-            // not depend on dt (a plain radial return of the trial does). h(x) is convex and
-            // decreasing, so Newton from the lower bound √Σc² − max D converges from below.
-            let cs = [0, 1, 2].map(|i| k[i] / cap[i] * inc[i]);
-            // |c| without overflow (a budget near underflow makes c huge; found by fuzzing).
-            let c_max = cs.iter().fold(0.0_f64, |m, c| m.max(c.abs()));
-            let norm = if c_max > 0.0 && c_max.is_finite() {
-                c_max * cs.iter().map(|c| (c / c_max).powi(2)).sum::<f64>().sqrt()
+        // Utilisation of the spring force −K u: √((|F|/μN)² + (M/M_s)²).
+        let util_of = |u: &[f64; 3]| {
+            let fx = kt * u[0] / f_max;
+            let fy = kt * u[1] / f_max;
+            let m = kth * u[2] / m_max;
+            let r2 = fx * fx + fy * fy + m * m;
+            if r2.is_finite() {
+                r2.sqrt()
             } else {
-                c_max
-            };
-            let d_max = d[0].max(d[1]).max(d[2]);
-            let mut x: f64 = (norm - d_max).max(0.0);
-            if norm.is_finite() && norm > d[0].min(d[1]).min(d[2]) {
-                for _ in 0..20 {
-                    let mut h = -1.0;
-                    let mut dh = 0.0;
-                    for i in 0..3 {
-                        let e = d[i] + x;
-                        let r = cs[i] / e;
-                        h += r * r;
-                        dh -= 2.0 * r * r / e;
-                    }
-                    if h <= 1e-14 || dh >= 0.0 {
-                        break;
-                    }
-                    x -= h / dh;
-                }
+                // Far past f64's range (a budget near underflow; found by fuzzing).
+                let s = fx.abs().max(fy.abs()).max(m.abs());
+                s * ((fx / s).powi(2) + (fy / s).powi(2) + (m / s).powi(2)).sqrt()
             }
-            if !x.is_finite() {
+        };
+        // The flow's weights: the plastic rate is γ P u, P = diag(1, 1, β (k_θ/k_t)(μN/M_s)²),
+        // so that the sliding velocity follows the force in the budget's metric, whatever
+        // the ratio of the elastic stiffnesses; β from the force's share of the budget in the
+        // latest state (the old one, or the trial from rest).
+        let share_of = |u: &[f64; 3]| {
+            let f2 = (kt * u[0] / f_max).powi(2) + (kt * u[1] / f_max).powi(2);
+            let m2 = (kth * u[2] / m_max).powi(2);
+            if f2 + m2 > 0.0 && (f2 + m2).is_finite() {
+                f2 / (f2 + m2)
+            } else {
+                1.0
+            }
+        };
+        let from = if util_of(&olds) > 1e-9 { &olds } else { &inc };
+        let beta = flow_beta(self.spin_coeff, share_of(from));
+        let pw = [1.0, 1.0, beta * (kth / kt) * (f_max / m_max).powi(2)];
+
+        let mut x = 0.0;
+        let g1 = saturation(1.0);
+        let mut u = relax.solve(&inc, g1, 1.0, 0.0, &pw);
+        let sliding = util_of(&u) > 1.0;
+        let rho;
+        // The saturation's measure of load: the utilisation with spin weighted by κ ≥ 1,
+        // capped at 1 (so that it is 1 on the budget, where the flow takes over).
+        let load_of = |u: &[f64; 3]| {
+            let fx = kt * u[0] / f_max;
+            let fy = kt * u[1] / f_max;
+            let m = kth * u[2] / m_max;
+            (fx * fx + fy * fy + SPIN_LOAD_WEIGHT * m * m)
+                .sqrt()
+                .min(1.0)
+        };
+        let mut r_load = 1.0;
+        if !sliding {
+            // Holding: the load r in [0, load(u(g = 1))], where load(u(g(r))) − r changes sign.
+            let u1 = relax.solve(&inc, 1.0, 0.0, 0.0, &pw);
+            let hi = load_of(&u1);
+            if relax.vdt == 0.0 || hi < 1e-12 {
+                u = u1;
+                r_load = hi;
+            } else {
+                let f = |r: f64| load_of(&relax.solve(&inc, saturation(r), r, 0.0, &pw)) - r;
+                r_load = regula_falsi(f, 0.0, hi, hi, f(hi), 1e-14);
+                u = relax.solve(&inc, saturation(r_load), r_load, 0.0, &pw);
+            }
+            rho = util_of(&u);
+        } else {
+            // On the budget: x ≥ 0 with util(u(x)) = 1; 1 − 1/util is close to linear in x.
+            let f = |x: f64| 1.0 - 1.0 / util_of(&relax.solve(&inc, g1, 1.0, x, &pw));
+            let f0 = f(0.0);
+            let mut hi = 1.0;
+            let mut fhi = f(hi);
+            let mut grow = 0;
+            while fhi > 0.0 && grow < 1100 {
+                hi *= 4.0;
+                fhi = f(hi);
+                grow += 1;
+            }
+            x = if fhi.is_finite() && fhi <= 0.0 {
+                regula_falsi(f, 0.0, f0, hi, fhi, 1e-14)
+            } else {
                 // Past f64's range the flow is infinite: the bristles hold nothing elastic.
-                x = f64::MAX;
-            }
-            (u, f) = at(x);
-            // The damping term may still exceed the budget: scale onto it.
-            let util2 = util_of(&f).max(1.0);
-            for i in 0..3 {
-                secant[i] = -k[i] * h / (d[i] + x) / util2;
-            }
+                f64::MAX
+            };
+            u = relax.solve(&inc, g1, 1.0, x, &pw);
+            rho = 1.0;
+        }
+        // Damped force F = −k((1 + β_d)u − β_d u₀); the damping may exceed the budget: scale.
+        let bd = self.damping_time_s / dt;
+        let mut f = [0, 1, 2].map(|i| -k[i] * ((1.0 + bd) * u[i] - bd * olds[i]));
+        let util2 = if sliding {
+            (((f[0].hypot(f[1])) / f_max).powi(2) + (f[2] / m_max).powi(2))
+                .sqrt()
+                .max(1.0)
+        } else {
+            1.0
+        };
+        if util2 > 1.0 {
             for i in 0..3 {
                 f[i] /= util2;
                 u[i] = -f[i] / k[i];
             }
         }
-        let force = [f[0], f[1]];
-        let torque = f[2];
-        let th = u[2];
-        let u = [u[0], u[1]];
+        let diag = relax.inverse_diagonal(saturation(r_load), r_load, x, &pw);
+        let h = dt * (1.0 + bd);
+        let secant = [0, 1, 2].map(|i| -k[i] * h * diag[i] / util2);
         let slip = [
             kin.slip_velocity[0] - (u[0] - old.u[0]) / dt,
             kin.slip_velocity[1] - (u[1] - old.u[1]) / dt,
         ];
-        state.u = u;
-        state.theta = th;
+        state.u = [u[0], u[1]];
+        state.theta = u[2];
         Traction {
-            force,
-            spin_torque: torque,
+            force: [f[0], f[1]],
+            spin_torque: f[2],
             slip_speed: slip[0].hypot(slip[1]),
             sliding,
-            utilisation: util.min(1.0),
+            utilisation: rho.min(1.0),
             secant,
         }
     }
+}
+
+/// The saturation factor g(ρ) = 1/√(1 − w ρ²) of the relaxation at budget use ρ ≤ 1: the
+/// steady force is the linear theory's over g, so that pure creepage follows the Hertzian
+/// simplified theory's curve (FASTSIM on the Hertz bound) within 3 % of μN, reaching the
+/// budget at a linear force of g(1) = 3.2 μN. w = [`SATURATION_W`].
+pub fn saturation(rho: f64) -> f64 {
+    1.0 / (1.0 - SATURATION_W * rho * rho).sqrt()
+}
+
+/// The weight κ of spin in the saturation's measure of load.
+pub const SPIN_LOAD_WEIGHT: f64 = 1.3;
+
+/// The saturation curve's parameter w in [`saturation`], fitted to FASTSIM on the Hertz bound
+/// (pure longitudinal creepage on a circle): see the tests.
+pub const SATURATION_W: f64 = 0.93;
+
+/// The flow rule's spin weight β for a force that holds `share` of the budget
+/// ((|F|/μN)²/ρ²): β = s²(2 + 3 share²), s the spin coefficient. It makes rigid-plastic full
+/// slip Coulomb's over the Hertz patch at both ends (Contensou): under saturated spin a small
+/// sliding v gives Fₓ = 2s μN v/(cω) (3π/8 μN v/(aω) on the circle), and under sliding a small
+/// spin ω gives M = μN c² ω/(5v) (the second moment of the Hertz pressure, a²/5); between
+/// them the share's square follows Coulomb's numerical integral within 10 % of the weight.
+pub fn flow_beta(spin_coeff: f64, share: f64) -> f64 {
+    spin_coeff * spin_coeff * (2.0 + 3.0 * share * share)
+}
+
+/// The relaxation operator of one step: V dt R with R = diag(1/λₓ) ⊕ (C⁻¹K/G) on the
+/// (lateral, spin) block, C = [[c²C₂₂, t_y c³C₂₃], [−t_m c³C₂₃, c⁴C₃₃]] (Kalker's linear
+/// theory at t = 1), so that u = R⁻¹ ξ at steady state makes −K u = −G C ξ. The cross terms
+/// fade with the budget's use ρ, t = 1 − τρᵏ ([`cross_fade`]).
+struct Relaxation {
+    /// V dt [m].
+    vdt: f64,
+    /// 1/λₓ [1/m].
+    rx: f64,
+    /// c²C₂₂, ±c³C₂₃ (the rolling direction's sign), c⁴C₃₃ times G [Pa·m², Pa·m³, Pa·m⁴].
+    p: f64,
+    q: f64,
+    r: f64,
+    kt: f64,
+    kth: f64,
+}
+
+impl Relaxation {
+    /// `sense`: +1 in Kalker's rolling direction, −1 reversed (the coupling's sign).
+    fn new(law: &TractionLaw, patch: &Patch, vdt: f64, sense: f64) -> Self {
+        let c = patch.c();
+        let g = law.moduli.g_combined;
+        let kt = law.tangential_stiffness(patch);
+        let kth = law.torsional_stiffness(patch);
+        let cr = &law.creep;
+        Self {
+            vdt,
+            rx: kt / (g * c * c * cr.c11),
+            p: g * c * c * cr.c22,
+            q: sense * g * c.powi(3) * cr.c23,
+            r: g * c.powi(4) * cr.c33,
+            kt,
+            kth,
+        }
+    }
+
+    /// The matrix I + V dt g R + x P at budget use ρ: its rolling entry and its (lateral,
+    /// spin) block.
+    fn matrix(&self, g: f64, rho: f64, x: f64, pw: &[f64; 3]) -> (f64, [f64; 4]) {
+        let s = self.vdt * g;
+        let (ty, tm) = cross_fade(rho);
+        let det = self.p * self.r + ty * tm * self.q * self.q;
+        let k = s / det;
+        (
+            1.0 + s * self.rx + x * pw[0],
+            [
+                1.0 + k * self.r * self.kt + x * pw[1],
+                -k * ty * self.q * self.kth,
+                k * tm * self.q * self.kt,
+                1.0 + k * self.p * self.kth + x * pw[2],
+            ],
+        )
+    }
+
+    /// (I + V dt g R + x P)⁻¹ a.
+    fn solve(&self, a: &[f64; 3], g: f64, rho: f64, x: f64, pw: &[f64; 3]) -> [f64; 3] {
+        let (mx, [m00, m01, m10, m11]) = self.matrix(g, rho, x, pw);
+        let det = m00 * m11 - m01 * m10;
+        [
+            a[0] / mx,
+            (m11 * a[1] - m01 * a[2]) / det,
+            (m00 * a[2] - m10 * a[1]) / det,
+        ]
+    }
+
+    /// The diagonal of (I + V dt g R + x P)⁻¹.
+    fn inverse_diagonal(&self, g: f64, rho: f64, x: f64, pw: &[f64; 3]) -> [f64; 3] {
+        let (mx, [m00, m01, m10, m11]) = self.matrix(g, rho, x, pw);
+        let det = m00 * m11 - m01 * m10;
+        [1.0 / mx, m11 / det, m00 / det]
+    }
+}
+
+/// How the lateral–spin coupling fades as the patch saturates: the factors (t_y, t_m) on the
+/// cross terms of the lateral force (from spin) and of the spin moment (from lateral creep),
+/// t = 1 − τρᵏ.
+pub fn cross_fade(rho: f64) -> (f64, f64) {
+    (1.0 - 0.3 * rho.powi(20), 1.0 - rho)
+}
+
+/// Root of a decreasing f on [lo, hi] with f(lo) ≥ 0 ≥ f(hi) (Illinois' regula falsi), to an
+/// interval of relative width `tol` or |f| ≤ tol.
+fn regula_falsi(f: impl Fn(f64) -> f64, lo: f64, flo: f64, hi: f64, fhi: f64, tol: f64) -> f64 {
+    let (mut a, mut fa, mut b, mut fb) = (lo, flo, hi, fhi);
+    if fa <= 0.0 {
+        return a;
+    }
+    if fb >= 0.0 {
+        return b;
+    }
+    let mut side = 0;
+    for _ in 0..100 {
+        let x = (a * fb - b * fa) / (fb - fa);
+        let x = if x.is_finite() && x > a && x < b {
+            x
+        } else {
+            0.5 * (a + b)
+        };
+        let fx = f(x);
+        if fx.abs() <= tol || (b - a) <= tol * b.abs() {
+            return x;
+        }
+        if fx > 0.0 {
+            a = x;
+            fa = fx;
+            if side == 1 {
+                fb *= 0.5;
+            }
+            side = 1;
+        } else {
+            b = x;
+            fb = fx;
+            if side == -1 {
+                fa *= 0.5;
+            }
+            side = -1;
+        }
+    }
+    0.5 * (a + b)
 }
 
 #[cfg(test)]
@@ -326,6 +528,7 @@ mod tests {
     use crate::hertz::HertzContact;
     use crate::material::Material;
     use proptest::prelude::*;
+    use std::f64::consts::PI;
 
     fn setup(n: f64) -> (TractionLaw, Patch) {
         let s = Material::suj2();
@@ -341,9 +544,10 @@ mod tests {
         law.damping_time_s = 2e-6;
         let dt = 1e-4;
         let v_roll = 0.2;
+        // Deep in the linear range (ρ ≈ 1e-4), where the saturation and the fades are flat.
         let st0 = BristleState {
-            u: [1e-8, -2e-8],
-            theta: 1e-7,
+            u: [1e-10, -2e-10],
+            theta: 1e-9,
         };
         let step = |s: [f64; 2], w: f64| {
             let mut st = st0;
@@ -351,18 +555,21 @@ mod tests {
                 slip_velocity: s,
                 spin_rate: w,
                 rolling_speed: v_roll,
+                surfaces_along_x: false,
             };
             law.step(&mut st, &kin, &patch, dt)
         };
-        let h = 1e-7;
+        let h = 1e-9;
         let t0 = step([0.0, 0.0], 0.0);
         assert!(!t0.sliding);
         let k = t0.secant;
         let d_roll = (step([h, 0.0], 0.0).force[0] - t0.force[0]) / h;
         let d_lat = (step([0.0, h], 0.0).force[1] - t0.force[1]) / h;
         let d_spin = (step([0.0, 0.0], h).spin_torque - t0.spin_torque) / h;
+        // The secant holds the saturation and the fades fixed: exact up to their slopes,
+        // O(ρ) with ρ ≈ 1e-4 here (t_m = 1 − ρ).
         for (got, want) in [(d_roll, k[0]), (d_lat, k[1]), (d_spin, k[2])] {
-            assert!((got / want - 1.0).abs() < 1e-6, "{got} vs {want}");
+            assert!((got / want - 1.0).abs() < 1e-4, "{got} vs {want}");
         }
     }
 
@@ -370,11 +577,12 @@ mod tests {
     fn steady_creep_follows_kalkers_linear_theory() {
         let (law, patch) = setup(50.0);
         let v_roll = 0.2; // m/s
-        let xi = 1e-5; // creepage well inside the linear range
+        let xi = 1e-8; // creepage deep inside the linear range
         let kin = ContactKinematics {
             slip_velocity: [xi * v_roll, 0.0],
             spin_rate: 0.0,
             rolling_speed: v_roll,
+            surfaces_along_x: false,
         };
         let mut st = BristleState::default();
         let mut t = Traction::default();
@@ -396,11 +604,12 @@ mod tests {
     #[test]
     fn spin_creep_follows_the_linear_spin_coefficient() {
         let (law, patch) = setup(80.0);
-        let (v_roll, phi) = (0.3, 0.05); // spin creepage φ = ω/V [1/m]
+        let (v_roll, phi) = (0.3, 1e-4); // spin creepage φ = ω/V [1/m], linear range
         let kin = ContactKinematics {
             slip_velocity: [0.0, 0.0],
             spin_rate: phi * v_roll,
             rolling_speed: v_roll,
+            surfaces_along_x: false,
         };
         let mut st = BristleState::default();
         let mut t = Traction::default();
@@ -459,6 +668,7 @@ mod tests {
                 slip_velocity: [1e-3, 0.0],
                 spin_rate: spin,
                 rolling_speed: 0.0,
+                surfaces_along_x: false,
             };
             let mut t = Traction::default();
             for _ in 0..20000 {
@@ -484,6 +694,7 @@ mod tests {
             slip_velocity: [2e-5, 1e-6],
             spin_rate: 15.0,
             rolling_speed: 0.15,
+            surfaces_along_x: false,
         };
         let steady = |dt: f64| {
             let mut st = BristleState::default();
@@ -508,20 +719,171 @@ mod tests {
         assert!(fine.force[0].abs() < 0.5 * f_max && fine.force[0] < 0.0);
     }
 
+    /// The steady state under constant kinematics (one helper for the tests below).
+    fn steady_at(law: &TractionLaw, patch: &Patch, xi: f64, eta: f64, phi: f64) -> Traction {
+        let v = 0.2;
+        let kin = ContactKinematics {
+            slip_velocity: [xi * v, eta * v],
+            spin_rate: phi * v,
+            rolling_speed: v,
+            surfaces_along_x: false,
+        };
+        law.steady(&kin, patch)
+    }
+
+    /// In the linear range the lateral force from spin is −Gc³C₂₃φ and the spin moment from
+    /// lateral creepage +Gc³C₂₃η (Kalker's linear theory; the moment opposes the spin the
+    /// creepage would need), within 1e-4.
+    #[test]
+    fn lateral_force_and_spin_moment_carry_kalkers_c23() {
+        let (law, patch) = setup(50.0);
+        let g = law.moduli.g_combined;
+        let c = patch.c();
+        let phi = 1e-4;
+        let t = steady_at(&law, &patch, 0.0, 0.0, phi);
+        let want = -g * c.powi(3) * law.creep.c23 * phi;
+        assert!(
+            (t.force[1] / want - 1.0).abs() < 1e-4,
+            "{} vs {want}",
+            t.force[1]
+        );
+        let eta = 1e-9;
+        let t = steady_at(&law, &patch, 0.0, eta, 0.0);
+        let want = g * c.powi(3) * law.creep.c23 * eta;
+        assert!(
+            (t.spin_torque / want - 1.0).abs() < 1e-4,
+            "{} vs {want}",
+            t.spin_torque
+        );
+        let want = -g * c * c * law.creep.c22 * eta;
+        assert!((t.force[1] / want - 1.0).abs() < 1e-4);
+        // Rolling the other way (the surfaces along +x) turns the coupling round: the same
+        // spin pushes the ball the other way across the patch.
+        let v = 0.2;
+        let kin = ContactKinematics {
+            slip_velocity: [0.0, 0.0],
+            spin_rate: phi * v,
+            rolling_speed: v,
+            surfaces_along_x: true,
+        };
+        let t = law.steady(&kin, &patch);
+        let want = g * c.powi(3) * law.creep.c23 * phi;
+        assert!(
+            (t.force[1] / want - 1.0).abs() < 1e-4,
+            "{} vs {want}",
+            t.force[1]
+        );
+    }
+
+    /// Pure longitudinal creepage from the linear range to five times what saturates it:
+    /// the steady force follows FASTSIM on the Hertz bound (Kalker's coefficients) within
+    /// 3 % of μN, where a linear law capped at μN is 27 % off at the knee.
+    #[test]
+    fn pure_creepage_follows_fastsim_on_the_hertz_bound() {
+        for n in [20.0, 120.0] {
+            let (mut law, patch) = setup(n);
+            let k = crate::kalker::KalkerCoefficients::for_patch(patch.a_x, patch.a_y, 0.3);
+            law.creep = CreepCoefficients {
+                c11: k.c11,
+                c22: k.c22,
+                c23: k.c23,
+                c33: k.c33,
+            };
+            let fs = crate::fastsim::Fastsim::new(
+                patch.a_x,
+                patch.a_y,
+                n,
+                law.mu,
+                law.moduli.g_combined,
+                k,
+            );
+            let mu_n = law.mu * n;
+            let c = patch.c();
+            let xi_sat = mu_n / (law.moduli.g_combined * c * c * k.c11);
+            let mut worst: f64 = 0.0;
+            for f in [0.05, 0.2, 0.5, 0.8, 1.0, 1.5, 2.0, 3.0, 5.0] {
+                let xi = f * xi_sat;
+                let a = steady_at(&law, &patch, xi, 0.0, 0.0).force[0];
+                let b = fs.solve(xi, 0.0, 0.0).fx;
+                worst = worst.max((a - b).abs() / mu_n);
+            }
+            assert!(worst < 0.03, "{n} N: {worst}");
+        }
+    }
+
+    /// The steady state — creep forces and full slip alike — does not depend on the elastic
+    /// stiffnesses k_t, k_θ (they cancel): tripled torsional and halved tangential moduli give
+    /// the same forces within 1e-9 μN, in the linear range, at the knee and under saturated
+    /// spin.
+    #[test]
+    fn steady_state_does_not_depend_on_the_elastic_stiffnesses() {
+        let (law, patch) = setup(50.0);
+        let mut other = law;
+        other.moduli.g_series *= 3.0;
+        other.moduli.g_star *= 0.5;
+        let mu_n = law.mu * 50.0;
+        for (xi, eta, phi) in [
+            (1e-5, 2e-5, 1.0),
+            (1e-3, 0.0, 0.0),
+            (3e-4, 3e-4, 20.0),
+            (1e-4, 0.0, 3e3),
+            (5e-2, 1e-2, 10.0),
+        ] {
+            let a = steady_at(&law, &patch, xi, eta, phi);
+            let b = steady_at(&other, &patch, xi, eta, phi);
+            for i in 0..2 {
+                assert!(
+                    (a.force[i] - b.force[i]).abs() < 1e-9 * mu_n,
+                    "{xi} {eta} {phi}: {a:?} {b:?}"
+                );
+            }
+            assert!((a.spin_torque - b.spin_torque).abs() < 1e-9 * mu_n * patch.c());
+        }
+    }
+
+    /// Full slip is Coulomb's over the Hertz patch at both ends of the Contensou coupling:
+    /// under spin far past saturation a small creepage ξ gives Fₓ = (3π/8)μNξ/(aφ) (within 3 %),
+    /// and sliding far past saturation with a small spin gives M = μNa²φ/(5ξ) (within 5 %).
+    #[test]
+    fn full_slip_meets_contensou_at_both_ends() {
+        let (law, patch) = setup(50.0);
+        let mu_n = law.mu * 50.0;
+        let a = patch.c();
+        let phi = 3e5;
+        let xi = 1e-3;
+        let t = steady_at(&law, &patch, xi, 0.0, phi);
+        let want = -3.0 * PI / 8.0 * mu_n * xi / (a * phi);
+        assert!(t.sliding);
+        assert!(
+            (t.force[0] / want - 1.0).abs() < 0.03,
+            "{} vs {want}",
+            t.force[0]
+        );
+        let (xi, phi) = (1.0, 50.0); // a φ/ξ ≈ 0.01
+        let t = steady_at(&law, &patch, xi, 0.0, phi);
+        let want = -mu_n * a * a * phi / (5.0 * xi);
+        assert!(
+            (t.spin_torque / want - 1.0).abs() < 0.05,
+            "{} vs {want}",
+            t.spin_torque
+        );
+    }
+
     /// Without spin the capacity at a creepage far past the linear range is Coulomb's μN; spin
     /// takes part of the budget and lowers it; the steady state is the long-run limit of steps.
     #[test]
     fn capacity_is_coulomb_without_spin_and_less_with_it() {
         let (law, patch) = setup(50.0);
         let mu_n = law.mu * 50.0;
-        let plain = law.capacity(&patch, 1.0, 0.05, 0.0, [1.0, 0.0]);
+        let plain = law.capacity(&patch, 1.0, 0.05, 0.0, false, [1.0, 0.0]);
         assert!((plain / mu_n - 1.0).abs() < 1e-9, "{plain} vs {mu_n}");
-        let spun = law.capacity(&patch, 1.0, 0.01, 300.0, [1.0, 0.0]);
+        let spun = law.capacity(&patch, 1.0, 0.01, 300.0, false, [1.0, 0.0]);
         assert!(spun < 0.9 * mu_n && spun > 0.0, "{spun}");
         let kin = ContactKinematics {
             slip_velocity: [2e-5, 0.0],
             spin_rate: 3.0,
             rolling_speed: 0.2,
+            surfaces_along_x: false,
         };
         let mut st = BristleState::default();
         let mut t = Traction::default();
@@ -559,6 +921,7 @@ mod tests {
                         slip_velocity: [amp * w * (w * t).cos(), 0.3 * amp * w * (w * t).sin()],
                         spin_rate: spin_amp * (w * t).cos(),
                         rolling_speed: v_roll,
+                        surfaces_along_x: false,
                     };
                     let tr = law.step(&mut st, &kin, &patch, dt);
                     work += (tr.force[0] * kin.slip_velocity[0] + tr.force[1] * kin.slip_velocity[1]

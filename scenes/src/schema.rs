@@ -330,6 +330,8 @@ pub struct DynamicSpec {
     pub creep_c11: Option<f64>,
     /// Lateral C₂₂, in (0, 100) (default: the table).
     pub creep_c22: Option<f64>,
+    /// Lateral–spin C₂₃, in (0, 100) (default: the table).
+    pub creep_c23: Option<f64>,
     /// Spin C₃₃, in (0, 100) (default: the table's circle value carried to the patch).
     pub creep_c33: Option<f64>,
     /// Shaft torsional stiffness [N·m/rad] (default 20).

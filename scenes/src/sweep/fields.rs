@@ -88,6 +88,7 @@ pub const FIELDS: &[Field] = &[
     f("dynamic.gross_slip_creepage", Number),
     f("dynamic.creep_c11", Number),
     f("dynamic.creep_c22", Number),
+    f("dynamic.creep_c23", Number),
     f("dynamic.creep_c33", Number),
     f("dynamic.shaft_stiffness_n_m_per_rad", Number),
     f("dynamic.shaft_damping_n_m_s_per_rad", Number),

@@ -136,6 +136,7 @@ pub(crate) fn dynamic(
     for (i, (k, x)) in [
         ("creep_c11", d.creep_c11),
         ("creep_c22", d.creep_c22),
+        ("creep_c23", d.creep_c23),
         ("creep_c33", d.creep_c33),
     ]
     .into_iter()

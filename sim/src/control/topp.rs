@@ -92,6 +92,9 @@ pub struct Planned {
     pub rounds: usize,
 }
 
+/// The most a refinement round divides ṡ² by where the plan asks too much.
+const MAX_CAP_PER_ROUND: f64 = 100.0;
+
 /// The fastest rest-to-rest timing of `path` that keeps `limits` at `margin`, on [`GRID`]
 /// intervals of equal length in s, shaped by a moving average of `window_s` (None: the
 /// mechanism's slowest mode, [`slowest_period`]) and checked by [`PathLimits::excess`]: where
@@ -115,7 +118,10 @@ pub fn fastest(
         let excess = limits.excess(path, &profile, margin);
         let peak = excess.iter().map(|e| e.1).fold(0.0, f64::max);
         let done = peak <= 1.0 + REFINE_TOLERANCE;
-        let better = best.as_ref().is_none_or(|b| peak < b.peak || done);
+        // A plan that unloads a contact has an infinite peak: any later one is no worse.
+        let better = best
+            .as_ref()
+            .is_none_or(|b| peak < b.peak || done || !b.peak.is_finite());
         if better {
             best = Some(Planned {
                 profile: profile.clone(),
@@ -128,6 +134,8 @@ pub fn fastest(
         }
         // Cap the speed around each excess: over the distance one window covers there.
         for &(s, r) in excess.iter().filter(|e| e.1 > 1.0) {
+            // An unloaded contact (r = ∞) slows its neighbourhood by at most this per round.
+            let r = r.min(MAX_CAP_PER_ROUND);
             let i = ((s / len) * GRID as f64).round() as usize;
             let x_here = profile.x.get(i.min(GRID)).cloned().unwrap_or(0.0);
             let reach = (x_here.sqrt() * window).max(len / GRID as f64);

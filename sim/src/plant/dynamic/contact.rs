@@ -73,11 +73,11 @@ impl ContactModel {
         // Kalker's coefficients for this patch's shape (a along the rolling direction) and
         // the material's Poisson ratio.
         let k = KalkerCoefficients::for_patch(unit.a_x, unit.a_y, moduli.poisson_ratio);
-        let [c11, c22, c33] = p.contact.creep_override;
+        let [c11, c22, c23, c33] = p.contact.creep_override;
         law.creep = CreepCoefficients {
             c11: c11.unwrap_or(k.c11),
             c22: c22.unwrap_or(k.c22),
-            c23: k.c23,
+            c23: c23.unwrap_or(k.c23),
             c33: c33.unwrap_or(k.c33),
         };
         law.damping_time_s = p.contact.bristle_damping_s;

@@ -134,6 +134,9 @@ pub struct ContactDemand {
     pub speed: f64,
     /// Spin rate per unit path speed: ω_spin = `spin` ṡ [rad] (relative, about the normal).
     pub spin: f64,
+    /// The surfaces pass through the patch along the contact's rolling axis t (the wheel
+    /// turns positively about its axle at ṡ > 0): the sense of the lateral–spin coupling.
+    pub surfaces_along_x: bool,
     /// Spin creepage: spin rate over rolling speed [1/m] (the same at any path speed; 0 when
     /// the contact does not roll).
     pub spin_creepage: f64,
@@ -311,6 +314,7 @@ impl GearModel {
                         slip_velocity: [0.0, 0.0],
                         spin_rate: spin,
                         rolling_speed: speed,
+                        surfaces_along_x: kg.w[wi].re > 0.0,
                     },
                     &patch,
                 );
@@ -318,6 +322,7 @@ impl GearModel {
                 contacts[g][wi].speed = speed;
                 contacts[g][wi].spin = spin;
                 contacts[g][wi].spin_creepage = creep;
+                contacts[g][wi].surfaces_along_x = kg.w[wi].re > 0.0;
                 contacts[g][wi].spin_moment = st.spin_torque;
             }
             // Torque the ball applies to each wheel about its axle (T = I ω̇ + load), and the

@@ -346,6 +346,7 @@ impl ExactStepper {
                         slip_velocity: [slip.dot(cp.t_roll), slip.dot(cp.t_lat)],
                         spin_rate: (w_b - wb.angvel()).dot(n),
                         rolling_speed: (mean - n * mean.dot(n)).length(),
+                        surfaces_along_x: mean.dot(cp.t_roll) > 0.0,
                     };
                     let tr = contact.law.step(bristle, &kin, &patch, dt);
                     let tangential = cp.t_roll * tr.force[0] + cp.t_lat * tr.force[1];

@@ -518,6 +518,10 @@ fn wvec(lin: &ContactLin, v: &DVector<f64>) -> [f64; 4] {
     w
 }
 
+/// Above this use of its friction budget a contact's stiffness is taken from the slope between
+/// two iterates (the law's saturation has bent its force away from the linear secant).
+const SECANT_FROM_USE: f64 = 0.2;
+
 /// The contact law at iterate `v` (the carrier link's velocity at the contact `v_c`): w, f,
 /// the stiffnesses and the trial bristle state.
 fn evaluate(
@@ -555,15 +559,18 @@ fn evaluate(
         slip_velocity: [w[1], w[2]],
         spin_rate: w[3],
         rolling_speed: rolling,
+        surfaces_along_x: mean.dot(cp.t_roll) > 0.0,
     };
     let mut state = lin.state;
     let tr = contact.law.step(&mut state, &kin, &patch, dt);
     let f = [normal, tr.force[0], tr.force[1], tr.spin_torque];
     let mut k = [kn, tr.secant[0], tr.secant[1], tr.secant[2]];
-    if tr.sliding && lin.tr.sliding && iterate > 0 {
-        // Sliding at two iterates: the slope the law showed between them (a 1-D secant per
-        // component), bounded by the stuck stiffness and zero. The law's own secant
-        // over-predicts how much a force on its budget can still change.
+    let saturating = |t: &nhsim_contact::Traction| t.sliding || t.utilisation > SECANT_FROM_USE;
+    if saturating(&tr) && saturating(&lin.tr) && iterate > 0 {
+        // Sliding, or saturating, at two iterates: the slope the law showed between them (a
+        // 1-D secant per component), bounded by the stuck stiffness and zero. The law's own
+        // secant holds its saturation fixed, and over-predicts how much a force near or on its
+        // budget can still change.
         for r in 1..4 {
             let dw = w[r] - lin.w_prev[r];
             if dw.abs() > 1e-12 * (w[r].abs() + 1e-9) {

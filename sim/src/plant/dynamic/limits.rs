@@ -54,13 +54,15 @@ impl GearModel {
     /// spinning at `spin` [rad/s], in traction direction `dir` (rolling, lateral; unit): the
     /// steady traction at the plant's gross-slip threshold, a slip of
     /// max(`gross_slip_creepage` × speed, 1 mm/s).
-    fn capacity(&self, normal: f64, speed: f64, spin: f64, dir: [f64; 2]) -> f64 {
+    fn capacity(&self, normal: f64, speed: f64, spin: f64, along: bool, dir: [f64; 2]) -> f64 {
         if normal <= 0.0 {
             return 0.0;
         }
         let slip = (self.contact.gross_slip_creepage * speed).max(GROSS_SLIP_MIN_SPEED_MPS);
         let patch = self.contact.hertz.patch(normal);
-        self.contact.law.capacity(&patch, speed, slip, spin, dir)
+        self.contact
+            .law
+            .capacity(&patch, speed, slip, spin, along, dir)
     }
 
     /// Margins of the demand `d` at s̈ = `u`, ṡ = `sd`.
@@ -80,7 +82,13 @@ impl GearModel {
                 } else {
                     [1.0, 0.0]
                 };
-                let cap = self.capacity(c.normal.at(u, x), c.speed * sd, c.spin * sd, dir);
+                let cap = self.capacity(
+                    c.normal.at(u, x),
+                    c.speed * sd,
+                    c.spin * sd,
+                    c.surfaces_along_x,
+                    dir,
+                );
                 m.capacity_n[g][k] = cap;
                 m.contacts[g][k] = if cap > 0.0 { f / cap } else { f64::INFINITY };
             }
@@ -121,7 +129,13 @@ impl GearModel {
                 for side in 0..DISC_SIDES {
                     let ang = 2.0 * std::f64::consts::PI * side as f64 / DISC_SIDES as f64;
                     let dir = [ang.cos(), ang.sin()];
-                    let kappa = self.capacity(n0, c.speed * sd_ref, c.spin * sd_ref, dir) / n0;
+                    let kappa = self.capacity(
+                        n0,
+                        c.speed * sd_ref,
+                        c.spin * sd_ref,
+                        c.surfaces_along_x,
+                        dir,
+                    ) / n0;
                     // dir·F ≤ margin cos(π/K) κ N.
                     let lhs: Affine =
                         c.roll * dir[0] + c.lateral * dir[1] - c.normal * (margin * inside * kappa);

@@ -79,9 +79,9 @@ pub struct ContactParams {
     /// equator wheels while their translational creep stays ~1e-4, so "budget exhausted" is
     /// not by itself slip that costs transmission accuracy.
     pub gross_slip_creepage: f64,
-    /// Kalker's C₁₁, C₂₂, C₃₃ given by the user in place of the table's for the patch
+    /// Kalker's C₁₁, C₂₂, C₂₃, C₃₃ given by the user in place of the table's for the patch
     /// (`None`: the table's).
-    pub creep_override: [Option<f64>; 3],
+    pub creep_override: [Option<f64>; 4],
 }
 
 impl Default for ContactParams {
@@ -92,7 +92,7 @@ impl Default for ContactParams {
             hunt_crossley_s_per_m: 0.5,
             bristle_damping_s: 2e-6,
             gross_slip_creepage: 0.01,
-            creep_override: [None; 3],
+            creep_override: [None; 4],
         }
     }
 }
