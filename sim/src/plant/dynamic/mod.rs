@@ -43,6 +43,7 @@ pub mod model;
 pub mod params;
 pub mod plant;
 pub mod recorder;
+pub mod reference;
 pub mod sampler;
 pub mod state;
 pub mod stepper;

@@ -1,0 +1,80 @@
+//! The rig's ratio error on the dynamic plant against the gear's quasi-static steady state
+//! with FASTSIM at every contact (`GearModel::rig_steady`), on both integrators: α = 0, 30,
+//! 60, 80° × preload 50, 120 N × load 0.05, 0.5 mN·m.
+
+use nhsim::cmd::simulate;
+use nhsim_scenes::builtin::{builtin_path, BUILTIN};
+use nhsim_scenes::schema::PlantKind;
+use nhsim_scenes::Scene;
+use nhsim_sim::plant::dynamic::reference::SteadyLaw::{Fastsim, Runtime};
+use nhsim_sim::plant::dynamic::Integrator;
+
+fn rig(alpha_deg: f64, preload_n: f64, load_n_m: f64) -> Scene {
+    let src = BUILTIN.iter().find(|(n, _)| *n == "gear/rig").unwrap().1;
+    let text = src
+        .replace("alpha_deg = 30.0", &format!("alpha_deg = {alpha_deg}"))
+        .replace("preload_n = 50.0", &format!("preload_n = {preload_n}"))
+        .replace(
+            "load_torque_n_m = 0.0005",
+            &format!("load_torque_n_m = {load_n_m}"),
+        );
+    Scene::parse("gear/rig", &builtin_path("gear/rig"), &text).unwrap()
+}
+
+/// The plant's ratio error is within 15 % of the FASTSIM reference's (plus 2e-6) in every
+/// case, on both integrators (measured: within 13 %, the largest gaps at 0.5 mN·m and α = 30°
+/// and 60°, where OW₁'s spin is near saturation and the runtime law is furthest from FASTSIM);
+/// the runtime law's own steady state, solved the same way, is the implicit plant's within 1 %
+/// plus 1e-7 and the exact one's within 3 % plus 1e-6 (the plant is steady, and the solve is
+/// the plant's physics); the parts of the split
+/// add up, and the contact-angle part is cos(α + Δα)/cos α − 1, −tan α Δα to first order (within
+/// 5 %), with Δα > 0: SW₂'s preload moves OW₁'s contact point round the ball, away from the
+/// equator, and OW₁ turns slower.
+#[test]
+fn the_plant_agrees_with_the_quasi_static_fastsim_reference() {
+    for integrator in [Integrator::Implicit, Integrator::Exact] {
+        for alpha in [0.0f64, 30.0, 60.0, 80.0] {
+            for n in [50.0, 120.0] {
+                for load in [0.00005, 0.0005] {
+                    let mut scene = rig(alpha, n, load);
+                    scene.set_integrator(integrator);
+                    let s = simulate(&scene, PlantKind::Dynamic, &mut []).unwrap();
+                    let plant = s.dynamic.unwrap().rig.unwrap().ratio_error;
+                    let m = &scene.model;
+                    let law = m.rig_steady([Runtime; 5]).unwrap();
+                    let fs = m.rig_steady_from([Fastsim; 5], Some(&law)).unwrap();
+                    let case = format!("{integrator:?} α {alpha}° {n} N {load} N·m");
+                    assert!(
+                        (plant - fs.ratio_error).abs() <= 0.15 * fs.ratio_error.abs() + 2e-6,
+                        "{case}: plant {plant:e}, FASTSIM reference {:e}",
+                        fs.ratio_error
+                    );
+                    let (rel, abs) = match integrator {
+                        Integrator::Implicit => (0.01, 1e-7),
+                        Integrator::Exact => (0.03, 1e-6),
+                    };
+                    assert!(
+                        (plant - law.ratio_error).abs() <= rel * law.ratio_error.abs() + abs,
+                        "{case}: plant {plant:e}, the law's steady state {:e}",
+                        law.ratio_error
+                    );
+                    let p = fs.split;
+                    let sum =
+                        p.contact_angle + p.radii_and_axis + p.iw_creep + p.ow1_creep + p.rest;
+                    assert!((sum - fs.ratio_error).abs() < 1e-12, "{case}: {p:?}");
+                    let a = alpha.to_radians();
+                    let da = fs.contact_angle_shift_rad(a);
+                    if alpha > 0.0 {
+                        assert!(da > 0.0 && p.contact_angle < 0.0, "{case}: Δα {da}");
+                        assert!(
+                            (p.contact_angle + a.tan() * da).abs() < 0.05 * p.contact_angle.abs(),
+                            "{case}: {} vs −tan α Δα {}",
+                            p.contact_angle,
+                            -a.tan() * da
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
