@@ -162,7 +162,7 @@ impl MaxShear {
         let zmax = 2.0 * ay.max(1.0);
         let tau = |x: f64, z: f64| q.stress(x, 0.0, z, nu, mu).tresca();
         // coarse scan
-        let (nx, nz) = if mu == 0.0 { (1, 40) } else { (21, 40) };
+        let (nx, nz) = if mu == 0.0 { (1, 20) } else { (11, 20) };
         let mut best = (0.0, zmin, f64::NEG_INFINITY);
         for i in 0..nx {
             let x = if nx == 1 {

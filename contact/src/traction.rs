@@ -110,6 +110,10 @@ pub struct BristleState {
     pub u: [f64; 2],
     /// Torsional rotation [rad].
     pub theta: f64,
+    /// The saturation's load r of the last step (the next step's first guess; no physics).
+    pub load: f64,
+    /// The plastic rate γ of the last step [1/s] (the next step's first guess; no physics).
+    pub flow: f64,
 }
 
 /// What the law returns for one step.
@@ -251,7 +255,7 @@ impl TractionLaw {
         let m_max = self.spin_coeff * f_max * c;
         let k = [kt, kt, kth];
         let sense = if kin.surfaces_along_x { -1.0 } else { 1.0 };
-        let relax = Relaxation::new(self, patch, kin.rolling_speed.max(0.0) * dt, sense);
+        let relax = Relaxation::new(self, c, kt, kth, kin.rolling_speed.max(0.0) * dt, sense);
         let old = *state;
         let olds = [old.u[0], old.u[1], old.theta];
         let inc = [
@@ -292,8 +296,14 @@ impl TractionLaw {
 
         let mut x = 0.0;
         let g1 = saturation(1.0);
-        let mut u = relax.solve(&inc, g1, 1.0, 0.0, &pw);
-        let sliding = util_of(&u) > 1.0;
+        // Without saturation (g = 1) the state is an upper bound; only past the budget there
+        // does the step need the saturated one to tell holding from sliding.
+        let u1 = relax.solve(&inc, 1.0, 0.0, 0.0, &pw);
+        let mut u = u1;
+        let sliding = util_of(&u1) > 1.0 && {
+            u = relax.solve(&inc, g1, 1.0, 0.0, &pw);
+            util_of(&u) > 1.0
+        };
         let rho;
         // The saturation's measure of load: the utilisation with spin weighted by κ ≥ 1,
         // capped at 1 (so that it is 1 on the budget, where the flow takes over).
@@ -307,44 +317,69 @@ impl TractionLaw {
         };
         let mut r_load = 1.0;
         if !sliding {
-            // Holding: the load r in [0, load(u(g = 1))], where load(u(g(r))) − r changes sign.
-            let u1 = relax.solve(&inc, 1.0, 0.0, 0.0, &pw);
+            // Holding: the load r in [0, load(u(g = 1))], where f(r) = load(u(g(r))) − r falls
+            // through zero (f(0) ≥ 0 ≥ f(hi)). Secant from the last step's load (or hi) and one
+            // fixed-point step from it, both next to the root.
             let hi = load_of(&u1);
             if relax.vdt == 0.0 || hi < 1e-12 {
                 u = u1;
                 r_load = hi;
             } else {
-                let f = |r: f64| load_of(&relax.solve(&inc, saturation(r), r, 0.0, &pw)) - r;
-                r_load = regula_falsi(f, 0.0, hi, hi, f(hi), 1e-14);
-                u = relax.solve(&inc, saturation(r_load), r_load, 0.0, &pw);
+                let mut last = u1;
+                let eval = |r: f64, last: &mut [f64; 3]| {
+                    *last = relax.solve(&inc, saturation(r), r, 0.0, &pw);
+                    load_of(last) - r
+                };
+                let r0 = if old.load > 0.0 { old.load.min(hi) } else { hi };
+                r_load = secant_root(
+                    |r| eval(r, &mut last),
+                    r0,
+                    (0.0, hi),
+                    |r, f| (r + f).clamp(0.0, hi),
+                    1e-13,
+                );
+                u = last;
             }
             rho = util_of(&u);
         } else {
-            // On the budget: x ≥ 0 with util(u(x)) = 1; 1 − 1/util is close to linear in x.
-            let f = |x: f64| 1.0 - 1.0 / util_of(&relax.solve(&inc, g1, 1.0, x, &pw));
-            let f0 = f(0.0);
-            let mut hi = 1.0;
-            let mut fhi = f(hi);
-            let mut grow = 0;
-            while fhi > 0.0 && grow < 1100 {
-                hi *= 4.0;
-                fhi = f(hi);
-                grow += 1;
-            }
-            x = if fhi.is_finite() && fhi <= 0.0 {
-                regula_falsi(f, 0.0, f0, hi, fhi, 1e-14)
+            // On the budget: x ≥ 0 with util(u(x)) = 1; f(x) = 1 − 1/util is close to linear
+            // in x. Secant from the last step's flow (or the decoupled budget's), the second
+            // point where the linear model of 1/util puts the root.
+            let guess = if old.flow > 0.0 {
+                old.flow * dt
             } else {
-                // Past f64's range the flow is infinite: the bristles hold nothing elastic.
-                f64::MAX
+                relax.decoupled_flow(g1, &pw, &k, &[f_max, f_max, m_max], &u)
             };
-            u = relax.solve(&inc, g1, 1.0, x, &pw);
+            let x0 = if guess.is_finite() && guess > 0.0 {
+                guess
+            } else {
+                1.0
+            };
+            let mut last = u;
+            let mut eval = |x: f64| {
+                last = relax.solve(&inc, g1, 1.0, x, &pw);
+                1.0 - 1.0 / util_of(&last)
+            };
+            x = secant_root(
+                &mut eval,
+                x0,
+                (0.0, f64::INFINITY),
+                |x, f| if f < 1.0 { x / (1.0 - f) } else { 2.0 * x },
+                1e-14,
+            );
+            if !x.is_finite() {
+                // Past f64's range the flow is infinite: the bristles hold nothing elastic.
+                x = f64::MAX;
+                last = relax.solve(&inc, g1, 1.0, x, &pw);
+            }
+            u = last;
             rho = 1.0;
         }
         // Damped force F = −k((1 + β_d)u − β_d u₀); the damping may exceed the budget: scale.
         let bd = self.damping_time_s / dt;
         let mut f = [0, 1, 2].map(|i| -k[i] * ((1.0 + bd) * u[i] - bd * olds[i]));
         let util2 = if sliding {
-            (((f[0].hypot(f[1])) / f_max).powi(2) + (f[2] / m_max).powi(2))
+            ((norm2(f[0], f[1]) / f_max).powi(2) + (f[2] / m_max).powi(2))
                 .sqrt()
                 .max(1.0)
         } else {
@@ -365,14 +400,26 @@ impl TractionLaw {
         ];
         state.u = [u[0], u[1]];
         state.theta = u[2];
+        state.load = if sliding { 1.0 } else { r_load };
+        state.flow = if sliding && x < f64::MAX { x / dt } else { 0.0 };
         Traction {
             force: [f[0], f[1]],
             spin_torque: f[2],
-            slip_speed: slip[0].hypot(slip[1]),
+            slip_speed: norm2(slip[0], slip[1]),
             sliding,
             utilisation: rho.min(1.0),
             secant,
         }
+    }
+}
+
+/// √(x² + y²), without the cost of `hypot` where the squares cannot overflow or underflow.
+fn norm2(x: f64, y: f64) -> f64 {
+    let m = x.abs().max(y.abs());
+    if m < 1e150 && m > 1e-150 {
+        (x * x + y * y).sqrt()
+    } else {
+        x.hypot(y)
     }
 }
 
@@ -410,30 +457,35 @@ struct Relaxation {
     vdt: f64,
     /// 1/λₓ [1/m].
     rx: f64,
-    /// c²C₂₂, ±c³C₂₃ (the rolling direction's sign), c⁴C₃₃ times G [Pa·m², Pa·m³, Pa·m⁴].
-    p: f64,
-    q: f64,
-    r: f64,
-    kt: f64,
-    kth: f64,
+    /// With p = Gc²C₂₂, q = ±Gc³C₂₃ (the rolling direction's sign), r = Gc⁴C₃₃: pr, q², r k_t,
+    /// q k_θ, q k_t and p k_θ, the pieces of R's (lateral, spin) block.
+    pr: f64,
+    qq: f64,
+    r_kt: f64,
+    q_kth: f64,
+    q_kt: f64,
+    p_kth: f64,
 }
 
 impl Relaxation {
-    /// `sense`: +1 in Kalker's rolling direction, −1 reversed (the coupling's sign).
-    fn new(law: &TractionLaw, patch: &Patch, vdt: f64, sense: f64) -> Self {
-        let c = patch.c();
+    /// `sense`: +1 in Kalker's rolling direction, −1 reversed (the coupling's sign); c, k_t,
+    /// k_θ the patch's.
+    fn new(law: &TractionLaw, c: f64, kt: f64, kth: f64, vdt: f64, sense: f64) -> Self {
         let g = law.moduli.g_combined;
-        let kt = law.tangential_stiffness(patch);
-        let kth = law.torsional_stiffness(patch);
         let cr = &law.creep;
+        let c2 = c * c;
+        let p = g * c2 * cr.c22;
+        let q = sense * g * c2 * c * cr.c23;
+        let r = g * c2 * c2 * cr.c33;
         Self {
             vdt,
-            rx: kt / (g * c * c * cr.c11),
-            p: g * c * c * cr.c22,
-            q: sense * g * c.powi(3) * cr.c23,
-            r: g * c.powi(4) * cr.c33,
-            kt,
-            kth,
+            rx: kt / (g * c2 * cr.c11),
+            pr: p * r,
+            qq: q * q,
+            r_kt: r * kt,
+            q_kth: q * kth,
+            q_kt: q * kt,
+            p_kth: p * kth,
         }
     }
 
@@ -442,15 +494,14 @@ impl Relaxation {
     fn matrix(&self, g: f64, rho: f64, x: f64, pw: &[f64; 3]) -> (f64, [f64; 4]) {
         let s = self.vdt * g;
         let (ty, tm) = cross_fade(rho);
-        let det = self.p * self.r + ty * tm * self.q * self.q;
-        let k = s / det;
+        let k = s / (self.pr + ty * tm * self.qq);
         (
             1.0 + s * self.rx + x * pw[0],
             [
-                1.0 + k * self.r * self.kt + x * pw[1],
-                -k * ty * self.q * self.kth,
-                k * tm * self.q * self.kt,
-                1.0 + k * self.p * self.kth + x * pw[2],
+                1.0 + k * self.r_kt + x * pw[1],
+                -k * ty * self.q_kth,
+                k * tm * self.q_kt,
+                1.0 + k * self.p_kth + x * pw[2],
             ],
         )
     }
@@ -458,12 +509,44 @@ impl Relaxation {
     /// (I + V dt g R + x P)⁻¹ a.
     fn solve(&self, a: &[f64; 3], g: f64, rho: f64, x: f64, pw: &[f64; 3]) -> [f64; 3] {
         let (mx, [m00, m01, m10, m11]) = self.matrix(g, rho, x, pw);
-        let det = m00 * m11 - m01 * m10;
+        let inv = 1.0 / (m00 * m11 - m01 * m10);
         [
             a[0] / mx,
-            (m11 * a[1] - m01 * a[2]) / det,
-            (m00 * a[2] - m10 * a[1]) / det,
+            (m11 * a[1] - m01 * a[2]) * inv,
+            (m00 * a[2] - m10 * a[1]) * inv,
         ]
+    }
+
+    /// The plastic rate x at which the budget's use of (I + V dt g R + x P)⁻¹a would be 1 if
+    /// the (lateral, spin) block had no coupling: the root of Σ (cᵢ/(dᵢ + x pᵢ))² = 1, with
+    /// cᵢ = (kᵢ/capᵢ) dᵢ u⁰ᵢ from the solution `u0` at x = 0 (so that it is exact there).
+    fn decoupled_flow(
+        &self,
+        g: f64,
+        pw: &[f64; 3],
+        k: &[f64; 3],
+        cap: &[f64; 3],
+        u0: &[f64; 3],
+    ) -> f64 {
+        let (mx, [m00, _, _, m11]) = self.matrix(g, 1.0, 0.0, pw);
+        let d = [mx, m00, m11];
+        let c = [0, 1, 2].map(|i| k[i] / cap[i] * d[i] * u0[i]);
+        let mut x = 0.0;
+        for _ in 0..30 {
+            let mut h = -1.0;
+            let mut dh = 0.0;
+            for i in 0..3 {
+                let e = d[i] + x * pw[i];
+                let r = c[i] / e;
+                h += r * r;
+                dh -= 2.0 * r * r * pw[i] / e;
+            }
+            if h <= 1e-12 || dh >= 0.0 || !h.is_finite() {
+                break;
+            }
+            x -= h / dh;
+        }
+        x
     }
 
     /// The diagonal of (I + V dt g R + x P)⁻¹.
@@ -478,48 +561,58 @@ impl Relaxation {
 /// cross terms of the lateral force (from spin) and of the spin moment (from lateral creep),
 /// t = 1 − τρᵏ.
 pub fn cross_fade(rho: f64) -> (f64, f64) {
-    (1.0 - 0.3 * rho.powi(20), 1.0 - rho)
+    let r4 = (rho * rho) * (rho * rho);
+    let r16 = (r4 * r4) * (r4 * r4);
+    (1.0 - 0.3 * r16 * r4, 1.0 - rho)
 }
 
-/// Root of a decreasing f on [lo, hi] with f(lo) ≥ 0 ≥ f(hi) (Illinois' regula falsi), to an
-/// interval of relative width `tol` or |f| ≤ tol.
-fn regula_falsi(f: impl Fn(f64) -> f64, lo: f64, flo: f64, hi: f64, fhi: f64, tol: f64) -> f64 {
-    let (mut a, mut fa, mut b, mut fb) = (lo, flo, hi, fhi);
-    if fa <= 0.0 {
-        return a;
+/// Root of a decreasing f known to change sign on `bracket` (f ≥ 0 at its low end, ≤ 0 at its
+/// high end, which may be infinite): the secant method from x₀ and `second(x₀, f(x₀))`, kept in
+/// the bracket the evaluations narrow (bisection, or doubling toward an infinite end, when a
+/// step leaves it), until |f| ≤ `tol`. Returns the last point evaluated.
+fn secant_root(
+    mut f: impl FnMut(f64) -> f64,
+    x0: f64,
+    bracket: (f64, f64),
+    second: impl Fn(f64, f64) -> f64,
+    tol: f64,
+) -> f64 {
+    let (mut a, mut b) = bracket;
+    let (mut x0, mut f0) = (x0, f(x0));
+    if f0.abs() <= tol || !f0.is_finite() {
+        return x0;
     }
-    if fb >= 0.0 {
-        return b;
-    }
-    let mut side = 0;
-    for _ in 0..100 {
-        let x = (a * fb - b * fa) / (fb - fa);
-        let x = if x.is_finite() && x > a && x < b {
-            x
-        } else {
-            0.5 * (a + b)
-        };
-        let fx = f(x);
-        if fx.abs() <= tol || (b - a) <= tol * b.abs() {
-            return x;
-        }
+    let narrow = |x: f64, fx: f64, a: &mut f64, b: &mut f64| {
         if fx > 0.0 {
-            a = x;
-            fa = fx;
-            if side == 1 {
-                fb *= 0.5;
-            }
-            side = 1;
+            *a = a.max(x);
         } else {
-            b = x;
-            fb = fx;
-            if side == -1 {
-                fa *= 0.5;
-            }
-            side = -1;
+            *b = b.min(x);
         }
+    };
+    narrow(x0, f0, &mut a, &mut b);
+    let scale = x0.abs().max(1.0);
+    let inside = |x: f64, a: f64, b: f64| {
+        if x.is_finite() && x > a && x < b {
+            x
+        } else if b.is_finite() {
+            0.5 * (a + b)
+        } else {
+            2.0 * a.max(scale)
+        }
+    };
+    let mut x1 = inside(second(x0, f0), a, b);
+    let mut f1 = f(x1);
+    for _ in 0..60 {
+        if f1.abs() <= tol || !f1.is_finite() || x1 == x0 {
+            break;
+        }
+        narrow(x1, f1, &mut a, &mut b);
+        let x2 = inside(x1 - f1 * (x1 - x0) / (f1 - f0), a, b);
+        (x0, f0) = (x1, f1);
+        x1 = x2;
+        f1 = f(x1);
     }
-    0.5 * (a + b)
+    x1
 }
 
 #[cfg(test)]
@@ -548,6 +641,7 @@ mod tests {
         let st0 = BristleState {
             u: [1e-10, -2e-10],
             theta: 1e-9,
+            ..Default::default()
         };
         let step = |s: [f64; 2], w: f64| {
             let mut st = st0;
