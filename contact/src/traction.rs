@@ -298,10 +298,11 @@ impl TractionLaw {
         let g1 = saturation(1.0);
         // Without saturation (g = 1) the state is an upper bound; only past the budget there
         // does the step need the saturated one to tell holding from sliding.
-        let u1 = relax.solve(&inc, 1.0, 0.0, 0.0, &pw);
+        let (u1, diag1) = relax.solve_with_diagonal(&inc, 1.0, 0.0, 0.0, &pw);
         let mut u = u1;
+        let mut diag = diag1;
         let sliding = util_of(&u1) > 1.0 && {
-            u = relax.solve(&inc, g1, 1.0, 0.0, &pw);
+            (u, diag) = relax.solve_with_diagonal(&inc, g1, 1.0, 0.0, &pw);
             util_of(&u) > 1.0
         };
         let rho;
@@ -322,13 +323,13 @@ impl TractionLaw {
             // fixed-point step from it, both next to the root.
             let hi = load_of(&u1);
             if relax.vdt == 0.0 || hi < 1e-12 {
-                u = u1;
+                (u, diag) = (u1, diag1);
                 r_load = hi;
             } else {
-                let mut last = u1;
-                let eval = |r: f64, last: &mut [f64; 3]| {
-                    *last = relax.solve(&inc, saturation(r), r, 0.0, &pw);
-                    load_of(last) - r
+                let mut last = (u1, diag1);
+                let eval = |r: f64, last: &mut ([f64; 3], [f64; 3])| {
+                    *last = relax.solve_with_diagonal(&inc, saturation(r), r, 0.0, &pw);
+                    load_of(&last.0) - r
                 };
                 let r0 = if old.load > 0.0 { old.load.min(hi) } else { hi };
                 r_load = secant_root(
@@ -338,7 +339,7 @@ impl TractionLaw {
                     |r, f| (r + f).clamp(0.0, hi),
                     1e-13,
                 );
-                u = last;
+                (u, diag) = last;
             }
             rho = util_of(&u);
         } else {
@@ -355,10 +356,10 @@ impl TractionLaw {
             } else {
                 1.0
             };
-            let mut last = u;
+            let mut last = (u, diag);
             let mut eval = |x: f64| {
-                last = relax.solve(&inc, g1, 1.0, x, &pw);
-                1.0 - 1.0 / util_of(&last)
+                last = relax.solve_with_diagonal(&inc, g1, 1.0, x, &pw);
+                1.0 - 1.0 / util_of(&last.0)
             };
             x = secant_root(
                 &mut eval,
@@ -370,9 +371,9 @@ impl TractionLaw {
             if !x.is_finite() {
                 // Past f64's range the flow is infinite: the bristles hold nothing elastic.
                 x = f64::MAX;
-                last = relax.solve(&inc, g1, 1.0, x, &pw);
+                last = relax.solve_with_diagonal(&inc, g1, 1.0, x, &pw);
             }
-            u = last;
+            (u, diag) = last;
             rho = 1.0;
         }
         // Damped force F = −k((1 + β_d)u − β_d u₀); the damping may exceed the budget: scale.
@@ -391,12 +392,12 @@ impl TractionLaw {
                 u[i] = -f[i] / k[i];
             }
         }
-        let diag = relax.inverse_diagonal(saturation(r_load), r_load, x, &pw);
         let h = dt * (1.0 + bd);
         let secant = [0, 1, 2].map(|i| -k[i] * h * diag[i] / util2);
+        let inv_dt = 1.0 / dt;
         let slip = [
-            kin.slip_velocity[0] - (u[0] - old.u[0]) / dt,
-            kin.slip_velocity[1] - (u[1] - old.u[1]) / dt,
+            kin.slip_velocity[0] - (u[0] - old.u[0]) * inv_dt,
+            kin.slip_velocity[1] - (u[1] - old.u[1]) * inv_dt,
         ];
         state.u = [u[0], u[1]];
         state.theta = u[2];
@@ -506,15 +507,26 @@ impl Relaxation {
         )
     }
 
-    /// (I + V dt g R + x P)⁻¹ a.
-    fn solve(&self, a: &[f64; 3], g: f64, rho: f64, x: f64, pw: &[f64; 3]) -> [f64; 3] {
+    /// (I + V dt g R + x P)⁻¹ a, and the inverse's diagonal.
+    fn solve_with_diagonal(
+        &self,
+        a: &[f64; 3],
+        g: f64,
+        rho: f64,
+        x: f64,
+        pw: &[f64; 3],
+    ) -> ([f64; 3], [f64; 3]) {
         let (mx, [m00, m01, m10, m11]) = self.matrix(g, rho, x, pw);
         let inv = 1.0 / (m00 * m11 - m01 * m10);
-        [
-            a[0] / mx,
-            (m11 * a[1] - m01 * a[2]) * inv,
-            (m00 * a[2] - m10 * a[1]) * inv,
-        ]
+        let ix = 1.0 / mx;
+        (
+            [
+                a[0] * ix,
+                (m11 * a[1] - m01 * a[2]) * inv,
+                (m00 * a[2] - m10 * a[1]) * inv,
+            ],
+            [ix, m11 * inv, m00 * inv],
+        )
     }
 
     /// The plastic rate x at which the budget's use of (I + V dt g R + x P)⁻¹a would be 1 if
@@ -547,13 +559,6 @@ impl Relaxation {
             x -= h / dh;
         }
         x
-    }
-
-    /// The diagonal of (I + V dt g R + x P)⁻¹.
-    fn inverse_diagonal(&self, g: f64, rho: f64, x: f64, pw: &[f64; 3]) -> [f64; 3] {
-        let (mx, [m00, m01, m10, m11]) = self.matrix(g, rho, x, pw);
-        let det = m00 * m11 - m01 * m10;
-        [1.0 / mx, m11 / det, m00 / det]
     }
 }
 
