@@ -394,10 +394,10 @@ impl TractionLaw {
         }
         let h = dt * (1.0 + bd);
         let secant = [0, 1, 2].map(|i| -k[i] * h * diag[i] / util2);
-        let inv_dt = 1.0 / dt;
+        // Divided, not multiplied by 1/dt: a subnormal dt (found by fuzzing) overflows 1/dt.
         let slip = [
-            kin.slip_velocity[0] - (u[0] - old.u[0]) * inv_dt,
-            kin.slip_velocity[1] - (u[1] - old.u[1]) * inv_dt,
+            kin.slip_velocity[0] - (u[0] - old.u[0]) / dt,
+            kin.slip_velocity[1] - (u[1] - old.u[1]) / dt,
         ];
         state.u = [u[0], u[1]];
         state.theta = u[2];
