@@ -20,7 +20,7 @@
 //! the runtime law differs from FASTSIM and where the plant is not steady. Newton's method on
 //! a finite-difference Jacobian, from rigid rolling on the undeformed geometry.
 
-use super::model::{GearModel, IW, OW1, SW1, SW2};
+use super::model::{GearModel, IW, OW1, OW2, SW1, SW2};
 use nalgebra::{DMatrix, DVector};
 use nhsim_contact::fastsim::Fastsim;
 use nhsim_contact::kalker::KalkerCoefficients;
@@ -223,8 +223,8 @@ struct Steady<'a> {
     load: f64,
 }
 
-/// The free wheels' order in the unknowns (after IW, which is driven).
-const FREE: [usize; 4] = [SW1, OW1, 3, SW2];
+/// The free wheels (IW is driven).
+const FREE: [usize; 4] = [SW1, OW1, OW2, SW2];
 
 impl Steady<'_> {
     /// The model's initial geometry, rolling without creep.
@@ -240,16 +240,15 @@ impl Steady<'_> {
         x[5] = omega.x;
         x[6] = omega.y;
         x[7] = omega.z;
-        for (i, &k) in FREE.iter().enumerate() {
+        for k in FREE {
             let (w, a, _) = m.wheel_in_world(0, k, gear, &m.pose0);
             let cp = m.contact.locate(c, w, a);
             let vb = omega.cross(cp.point - c).dot(cp.t_roll);
             let per = a.cross(cp.point - w).dot(cp.t_roll);
-            x[8 + i] = if per.abs() > 0.0 { vb / per } else { 0.0 };
+            if let Some(i) = Self::rate_index(k) {
+                x[i] = if per.abs() > 0.0 { vb / per } else { 0.0 };
+            }
         }
-        // The unknowns order: offset (0..3), tips (3..5), Ω (5..8), free wheels (8..12) with
-        // OW₁ second: put it at 8 for the ratio.
-        x.swap_rows(8, 9);
         x
     }
 
@@ -258,7 +257,7 @@ impl Steady<'_> {
         match k {
             OW1 => Some(8),
             SW1 => Some(9),
-            3 => Some(10),
+            OW2 => Some(10),
             SW2 => Some(11),
             _ => None,
         }
