@@ -125,15 +125,16 @@ pub struct Traction {
     pub spin_torque: f64,
     /// Speed of the part of the relative motion not taken up elastically [m/s] (creep or slide).
     pub slip_speed: f64,
-    /// The friction budget is exhausted: gross sliding.
+    /// The friction budget is exhausted: the contact slides on its budget (spin-saturated
+    /// contacts roll so; gross slip is this with a slip speed above the creep threshold).
     pub sliding: bool,
     /// Use of the friction budget, √((|F|/μN)² + (M/M_s)²) ≤ 1.
     pub utilisation: f64,
     /// The step's stiffness against its inputs, ∂F/∂s (rolling, lateral) [N·s/m] and
     /// ∂M/∂ω_spin [N·m·s/rad], per component: from F = −K((1 + τ_d/dt)u′ − (τ_d/dt)u₀),
-    /// u′ = A⁻¹(u₀ + s dt), the diagonal of −K(dt + τ_d)A⁻¹ with the step's saturation g, fades
-    /// and plastic flow γ held fixed (exact up to their slopes, O(ρ) in the linear range). An implicit integrator
-    /// linearises the law with it.
+    /// u′ = A⁻¹(u₀ + s dt), the diagonal of −K(dt + τ_d)A⁻¹ with the step's saturation g,
+    /// fades and plastic flow γ held fixed (exact up to their slopes, O(ρ) in the linear
+    /// range). An implicit integrator linearises the law with it.
     pub secant: [f64; 3],
 }
 
@@ -154,7 +155,8 @@ impl TractionLaw {
         8.0 * self.moduli.g_star * patch.c()
     }
 
-    /// Relaxation lengths λ = G c² C₁₁/k_t (rolling) and G c² C₂₂/k_t (lateral) [m].
+    /// Relaxation lengths λ = G c² C₁₁/k_t (rolling) and G c² C₂₂/k_t (lateral) [m], below
+    /// saturation and without the lateral–spin coupling.
     pub fn relaxation_lengths(&self, patch: &Patch) -> [f64; 2] {
         let c = patch.c();
         let g = self.moduli.g_combined;
