@@ -265,11 +265,11 @@ impl TractionLaw {
             old.u[1] + kin.slip_velocity[1] * dt,
             old.theta + kin.spin_rate * dt,
         ];
-        // Utilisation of the spring force −K u: √((|F|/μN)² + (M/M_s)²).
+        // The spring force −K u in the budget's units: (Fₓ/μN, F_y/μN, M/M_s).
+        let scaled = |u: &[f64; 3]| [kt * u[0] / f_max, kt * u[1] / f_max, kth * u[2] / m_max];
+        // Utilisation of the spring force: √((|F|/μN)² + (M/M_s)²).
         let util_of = |u: &[f64; 3]| {
-            let fx = kt * u[0] / f_max;
-            let fy = kt * u[1] / f_max;
-            let m = kth * u[2] / m_max;
+            let [fx, fy, m] = scaled(u);
             let r2 = fx * fx + fy * fy + m * m;
             if r2.is_finite() {
                 r2.sqrt()
@@ -284,8 +284,9 @@ impl TractionLaw {
         // the ratio of the elastic stiffnesses; β from the force's share of the budget in the
         // latest state (the old one, or the trial from rest).
         let share_of = |u: &[f64; 3]| {
-            let f2 = (kt * u[0] / f_max).powi(2) + (kt * u[1] / f_max).powi(2);
-            let m2 = (kth * u[2] / m_max).powi(2);
+            let [fx, fy, m] = scaled(u);
+            let f2 = fx * fx + fy * fy;
+            let m2 = m * m;
             if f2 + m2 > 0.0 && (f2 + m2).is_finite() {
                 f2 / (f2 + m2)
             } else {
@@ -311,9 +312,7 @@ impl TractionLaw {
         // The saturation's measure of load: the utilisation with spin weighted by κ ≥ 1,
         // capped at 1 (so that it is 1 on the budget, where the flow takes over).
         let load_of = |u: &[f64; 3]| {
-            let fx = kt * u[0] / f_max;
-            let fy = kt * u[1] / f_max;
-            let m = kth * u[2] / m_max;
+            let [fx, fy, m] = scaled(u);
             (fx * fx + fy * fy + SPIN_LOAD_WEIGHT * m * m)
                 .sqrt()
                 .min(1.0)

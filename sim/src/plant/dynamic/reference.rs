@@ -21,6 +21,7 @@
 //! a finite-difference Jacobian, from rigid rolling on the undeformed geometry.
 
 use super::model::{GearModel, IW, OW1, OW2, SW1, SW2};
+use super::state::GearState;
 use nalgebra::{DMatrix, DVector};
 use nhsim_contact::fastsim::Fastsim;
 use nhsim_contact::kalker::KalkerCoefficients;
@@ -263,14 +264,20 @@ impl Steady<'_> {
         }
     }
 
+    /// The ball's centre and the gear state (tips moved) that the unknowns `x` set.
+    fn geometry(&self, x: &DVector<f64>) -> (Vector, GearState) {
+        let mut gear = self.model.initial.gears[0];
+        let c = gear.ball.pos + Vector::new(x[0], x[1], x[2]) * MICRON;
+        gear.tips[0].s += x[3] * MICRON;
+        gear.tips[1].s += x[4] * MICRON;
+        (c, gear)
+    }
+
     /// The scaled residual at `x`: forces [N], moments and torques over the ball's radius [N].
     fn residual(&self, x: &DVector<f64>) -> (DVector<f64>, ContactInfo) {
         let m = self.model;
         let r_b = m.contact.ball_radius_m;
-        let mut gear = m.initial.gears[0];
-        let c = gear.ball.pos + Vector::new(x[0], x[1], x[2]) * MICRON;
-        gear.tips[0].s += x[3] * MICRON;
-        gear.tips[1].s += x[4] * MICRON;
+        let (c, gear) = self.geometry(x);
         let omega = Vector::new(x[5], x[6], x[7]);
         let mut force = m.masses.m_ball * m.gravity;
         let mut moment = Vector::ZERO;
@@ -404,10 +411,7 @@ impl Steady<'_> {
     /// least-squares sense, each row weighted by the square root of its Kalker stiffness.
     fn rolling_ratio(&self, x: &DVector<f64>) -> f64 {
         let m = self.model;
-        let mut gear = m.initial.gears[0];
-        let c = gear.ball.pos + Vector::new(x[0], x[1], x[2]) * MICRON;
-        gear.tips[0].s += x[3] * MICRON;
-        gear.tips[1].s += x[4] * MICRON;
+        let (c, gear) = self.geometry(x);
         let law = &m.contact.law;
         let mut a = DMatrix::zeros(10, 7);
         let mut b = DVector::zeros(10);
