@@ -53,7 +53,8 @@ impl GearModel {
     /// Capacity of a contact [N] at normal force `normal` while rolling at `speed` [m/s] and
     /// spinning at `spin` [rad/s], in traction direction `dir` (rolling, lateral; unit): the
     /// steady traction at the plant's gross-slip threshold, a slip of
-    /// max(`gross_slip_creepage` × speed, 1 mm/s).
+    /// max(`gross_slip_creepage` × speed, 1 mm/s).`along`: the surfaces pass through the patch along its rolling
+    /// axis (the sense of the lateral–spin coupling).
     fn capacity(&self, normal: f64, speed: f64, spin: f64, along: bool, dir: [f64; 2]) -> f64 {
         if normal <= 0.0 {
             return 0.0;
