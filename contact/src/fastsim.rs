@@ -265,6 +265,7 @@ pub fn agreement_points(
         let mut law = *law;
         law.creep = CreepCoefficients::from(k);
         law.spin_coeff = crate::limits::spin_coefficient(patch.a_x, patch.a_y);
+        law.flow = crate::contensou::FlowWeights::for_patch(patch.a_x, patch.a_y);
         let fs = Fastsim::new(patch.a_x, patch.a_y, n, law.mu, law.moduli.g_combined, k);
         let mu_n = law.mu * n;
         let mu_nc = mu_n * patch.c();

@@ -97,7 +97,8 @@ pub fn exercise(data: &[u8]) -> Result<(), String> {
     let unit = hertz.patch(1.0);
     let s = spin_coefficient(unit.a_x, unit.a_y);
     finite("spin_coefficient", s)?;
-    let law = TractionLaw::new(mu, moduli, s);
+    let mut law = TractionLaw::new(mu, moduli, s);
+    law.flow = crate::contensou::FlowWeights::for_patch(unit.a_x, unit.a_y);
     let mut state = BristleState::default();
     for _ in 0..steps {
         let t = law.step(&mut state, &kin, &patch, dt);

@@ -4,9 +4,10 @@
 //! normal contact ([`hertz`], with [`elliptic`] integrals and [`geometry`], the ball-on-rim
 //! geometry included; [`hunt_crossley`] its damping), subsurface stress
 //! ([`stress`] from the [`kernels`] of Boussinesq and Cerruti), limits ([`limits`]) and the
-//! stateful traction law ([`traction`]), with Kalker's creep coefficients ([`kalker`]) and the
+//! stateful traction law ([`traction`], its full slip under spin from [`contensou`]), with Kalker's creep coefficients ([`kalker`]) and the
 //! reference steady-state law FASTSIM ([`fastsim`]). SI units throughout: m, N, Pa, s, rad.
 
+pub mod contensou;
 pub mod elliptic;
 pub mod fastsim;
 pub mod fuzzing;
@@ -21,6 +22,7 @@ pub mod stress;
 pub mod traction;
 mod vec3;
 
+pub use contensou::FlowWeights;
 pub use geometry::{ball_on_rim, BallOnWheel, RimContact, RimProfile};
 pub use hertz::{HertzContact, HertzMethod, Patch};
 pub use hunt_crossley::{HuntCrossley, NormalStiffness};

@@ -33,8 +33,9 @@
 //!   ρ = √((|F|/μN)² + (M/M_s)²) ≤ 1, M_s = s μ N c the full-slip spin torque
 //!   ([`crate::limits::spin_coefficient`]). On it the contact slides with plastic rate γ P u,
 //!   P = diag(1, 1, β (k_θ/k_t)(μN/M_s)²): the sliding velocity follows the force in the
-//!   budget's metric, with β ([`flow_beta`]) such that rigid-plastic full slip is Coulomb's
-//!   over the Hertz patch at both ends of the Contensou coupling of spin and sliding.
+//!   budget's metric, with β ([`flow_beta`], per sliding direction on an ellipse:
+//!   [`FlowWeights`]) such that rigid-plastic full slip is Coulomb's over the Hertz patch at
+//!   both ends of the Contensou coupling of spin and sliding.
 //! - Light viscous damping c = k_t τ_d on the bristle (τ_d in [`TractionLaw::damping_time_s`]).
 //!
 //! In steady state every stiffness cancels: the creep forces depend on Kalker's coefficients,
@@ -48,6 +49,7 @@
 //!
 //! The normal force beside it is Hunt & Crossley's ([`crate::hunt_crossley`]).
 
+use crate::contensou::FlowWeights;
 use crate::hertz::Patch;
 use crate::material::ContactModuli;
 
@@ -106,6 +108,9 @@ pub struct TractionLaw {
     pub damping_time_s: f64,
     /// How saturation under spin is shared out, fitted to FASTSIM.
     pub spin_saturation: SpinSaturation,
+    /// The flow rule's spin weight for the patch's shape ([`FlowWeights::for_patch`]; the
+    /// circle's by default).
+    pub flow: FlowWeights,
 }
 
 /// Relative motion at a contact, in its frame (x rolling direction, y lateral, z normal).
@@ -174,6 +179,7 @@ impl TractionLaw {
             spin_coeff,
             damping_time_s: 0.0,
             spin_saturation: SpinSaturation::default(),
+            flow: FlowWeights::CIRCLE,
         }
     }
 
@@ -352,7 +358,15 @@ impl TractionLaw {
             }
         };
         let from = if util_of(&olds) > 1e-9 { &olds } else { &inc };
-        let beta = flow_beta(self.spin_coeff, share_of(from));
+        let dir2 = {
+            let (x2, y2) = (from[0] * from[0], from[1] * from[1]);
+            if x2 + y2 > 0.0 && (x2 + y2).is_finite() {
+                [x2 / (x2 + y2), y2 / (x2 + y2)]
+            } else {
+                [0.5, 0.5]
+            }
+        };
+        let beta = self.flow.beta(self.spin_coeff, share_of(from), dir2);
         let pw = [1.0, 1.0, beta * (kth / kt) * (f_max / m_max).powi(2)];
 
         let mut x = 0.0;
@@ -497,8 +511,9 @@ pub const SATURATION_W: f64 = 0.93;
 /// sliding v gives Fₓ = 2s μN v/(cω) (3π/8 μN v/(aω) on the circle), and under sliding a small
 /// spin ω gives M = μN c² ω/(5v) (the second moment of the Hertz pressure, a²/5); between
 /// them the share's square follows Coulomb's numerical integral within 10 % of the weight.
+/// On an ellipse the two ends depend on the sliding direction ([`FlowWeights`]).
 pub fn flow_beta(spin_coeff: f64, share: f64) -> f64 {
-    spin_coeff * spin_coeff * (2.0 + 3.0 * share * share)
+    FlowWeights::CIRCLE.beta(spin_coeff, share, [0.5, 0.5])
 }
 
 /// The relaxation operator of one step: V dt R with R = diag(1/λₓ) ⊕ (C⁻¹K/G) on the
@@ -1134,6 +1149,62 @@ mod tests {
         );
     }
 
+    /// On a flat rim's ellipse (aₓ/a_y ≈ 0.49) full slip is Coulomb's at both ends of the
+    /// Contensou coupling in both directions of sliding: under spin far past saturation a small
+    /// creepage along x or y meets μN (ξ/φ)⟨x²/r³⟩ or μN (η/φ)⟨y²/r³⟩ (within 3 %), and sliding
+    /// along x or y with a small spin meets M = μN φ aₓ²/(5ξ) or μN φ a_y²/(5η) (within 5 %).
+    /// With the circle's weights the moments would be off by the factors 2.0 and 0.49.
+    #[test]
+    fn full_slip_on_an_ellipse_meets_contensou_in_both_directions() {
+        let s = Material::suj2();
+        let m = ContactModuli::new(&s, &s);
+        let h = HertzContact::new(
+            1.0 / 0.019 + 1.0 / 0.010,
+            1.0 / 0.019,
+            m.e_star,
+            crate::hertz::HertzMethod::Exact,
+        );
+        let patch = h.patch(50.0);
+        let (ax, ay) = (patch.a_x, patch.a_y);
+        assert!((ax / ay - 0.49).abs() < 0.01, "a/b = {}", ax / ay);
+        let mut law = TractionLaw::new(0.1, m, crate::limits::spin_coefficient(ax, ay));
+        law.creep =
+            CreepCoefficients::from(crate::kalker::KalkerCoefficients::for_patch(ax, ay, 0.3));
+        law.flow = FlowWeights::for_patch(ax, ay);
+        let mu_n = law.mu * 50.0;
+        let q = crate::stress::PatchQuadrature::new(ax, ay, 48, 96);
+        let load = q.integrate(|_, _| 1.0);
+        let mean = |f: &dyn Fn(f64, f64) -> f64| q.integrate(f) / load;
+        let kx = mean(&|x, y| x * x / (x * x + y * y).powf(1.5));
+        let ky = mean(&|x, y| y * y / (x * x + y * y).powf(1.5));
+        let phi = 3e5;
+        let t = steady_at(&law, &patch, 1e-3, 0.0, phi);
+        let want = -mu_n * 1e-3 / phi * kx;
+        assert!(t.sliding);
+        assert!(
+            (t.force[0] / want - 1.0).abs() < 0.03,
+            "{} vs {want}",
+            t.force[0]
+        );
+        let t = steady_at(&law, &patch, 0.0, 1e-3, phi);
+        let want = -mu_n * 1e-3 / phi * ky;
+        assert!(
+            (t.force[1] / want - 1.0).abs() < 0.03,
+            "{} vs {want}",
+            t.force[1]
+        );
+        for (xi, eta, arm) in [(1.0, 0.0, ax), (0.0, 1.0, ay)] {
+            let phi = 0.01 / arm; // arm φ/slide = 0.01
+            let t = steady_at(&law, &patch, xi, eta, phi);
+            let want = -mu_n * arm * arm * phi / 5.0;
+            assert!(
+                (t.spin_torque / want - 1.0).abs() < 0.05,
+                "sliding ({xi}, {eta}): {} vs {want}",
+                t.spin_torque
+            );
+        }
+    }
+
     /// Without spin the capacity at a creepage far past the linear range is Coulomb's μN; spin
     /// takes part of the budget and lowers it; the steady state is the long-run limit of steps.
     #[test]
@@ -1264,6 +1335,7 @@ mod tests {
         );
         let k = crate::kalker::KalkerCoefficients::for_patch(patch.a_x, patch.a_y, 0.3);
         law.creep = CreepCoefficients::from(k);
+        law.flow = FlowWeights::for_patch(patch.a_x, patch.a_y);
         law.damping_time_s = 1e-6;
         for (amp, spin_amp, v_roll) in [(1e-6, 30.0, 0.2), (3e-6, 100.0, 0.1), (1e-7, 300.0, 0.3)] {
             let (work, stored) = cycle_work(&law, &patch, amp, 20.0, spin_amp, v_roll);

@@ -32,9 +32,10 @@ fn the_runtime_law_stays_near_fastsim() {
 }
 
 /// Flat rims' elliptical patch (a/b = 0.49, short along the rolling direction). The law's
-/// fits are the circle's; here spin saturates differently and the target is not met: measured
-/// worst gaps 0.124 μN in Fₓ, 0.218 μN in F_y and 0.261 μNc in M_z, all under spin between
-/// 10 and 30 rad/m (docs/contact.md). The bounds hold those, a little above.
+/// partial-slip fits are the circle's; here spin saturates differently and the target is not
+/// met: measured worst gaps 0.122 μN in Fₓ, 0.228 μN in F_y and 0.261 μNc in M_z, all in
+/// partial slip under spin between 10 and 30 rad/m (docs/contact.md). The bounds hold those, a
+/// little above.
 #[test]
 fn on_flat_rims_the_gap_is_larger_and_bounded() {
     let (law, m) = law();
@@ -46,6 +47,6 @@ fn on_flat_rims_the_gap_is_larger_and_bounded() {
     );
     let [fx, fy, mz] = law_agreement(&law, |n| h.patch(n), 0.3);
     assert!(fx.gap < 0.14, "Fx: {fx:?}");
-    assert!(fy.gap < 0.23, "Fy: {fy:?}");
+    assert!(fy.gap < 0.24, "Fy: {fy:?}");
     assert!(mz.gap < 0.27, "Mz: {mz:?}");
 }

@@ -7,7 +7,8 @@ use super::params::DynamicParams;
 use nhsim_contact::kalker::KalkerCoefficients;
 use nhsim_contact::{
     allowable_normal_force, ball_on_rim, spin_coefficient, BallOnWheel, ContactModuli,
-    CreepCoefficients, HertzContact, HertzMethod, HuntCrossley, MaxShear, RimProfile, TractionLaw,
+    CreepCoefficients, FlowWeights, HertzContact, HertzMethod, HuntCrossley, MaxShear, RimProfile,
+    TractionLaw,
 };
 use rapier3d_f64::math::Vector;
 
@@ -80,6 +81,7 @@ impl ContactModel {
             c23: c23.unwrap_or(k.c23),
             c33: c33.unwrap_or(k.c33),
         };
+        law.flow = FlowWeights::for_patch(unit.a_x, unit.a_y);
         law.damping_time_s = p.contact.bristle_damping_s;
         let allowable_n =
             allowable_normal_force(&hertz, &shear, mat.shear_strength_pa, p.safety_factor);
