@@ -4,7 +4,8 @@
 //! Prints per arm the steps taken (with the substeps of steps retaken after gross slip), the
 //! Newton solves per step, and the wall time per gear and step and per gear and solve.
 //!
-//! `cargo run --release -p nhsim-sim --example per_gear`
+//! `cargo run --release -p nhsim-sim --example per_gear [-- U1_MAX]`: with U1_MAX [rad/s]
+//! every arm runs at that one time scale (0.1: slow enough that none slips grossly).
 
 use nhsim_sim::control::polynomial::PolynomialSteering;
 use nhsim_sim::control::time_scaling::TimeScaling;
@@ -20,6 +21,8 @@ use std::time::Instant;
 const SIM_S: f64 = 10.0;
 
 fn main() {
+    // An optional argument drives every arm at that time scale u1_max instead of its own.
+    let common: Option<f64> = std::env::args().nth(1).map(|a| a.parse().expect("u1_max"));
     println!("gears  steps (substepped)  solves/step  µs per gear-step  µs per gear-solve");
     for (k, from_deg, to_deg, u1_max) in [
         (&[0.1, 0.1, 1.0][..], -20.0f64, 20.0f64, 0.3141),
@@ -30,6 +33,7 @@ fn main() {
         let n = k.len();
         let x0 = Configuration::new(&vec![from_deg.to_radians(); n], 0.0);
         let goal = Configuration::new(&vec![to_deg.to_radians(); n], 20.0);
+        let u1_max = common.unwrap_or(u1_max);
         let scaling = Some(TimeScaling::Uniform { u1_max });
         let mut ctrl = PolynomialSteering::new(form, goal, 10.0, scaling).expect("a plan");
         let p = DynamicParams::prototype_arm(k, 50.0);
