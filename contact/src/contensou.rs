@@ -3,7 +3,7 @@
 //!
 //! Sliding at v along the unit direction d while spinning at ω about the patch's centre, each
 //! point r of the patch slips at (v − ωy, ωx) and carries the traction μp against it. To first
-//! order at either end (Johnson 1985, §8.4 on spin; the pressure-weighted means ⟨·⟩ over the
+//! order at either end (Johnson 1985, ch. 8 on spin; the pressure-weighted means ⟨·⟩ over the
 //! Hertz ellipse, ⟨f⟩ = ∫∫ p f dA / N):
 //!
 //! - **spin saturated, small sliding** (v ≪ ωc): the force against the sliding is
@@ -62,19 +62,25 @@ impl FlowWeights {
         }
     }
 
-    /// β for the spin coefficient s, the force's `share` of the budget and the squared
-    /// components (dₓ², d_y²) of the sliding direction (summing to 1). The two ends combine
-    /// over directions as their physics does: e₀ as ⟨(d·r)²/r³⟩, linearly in d²; e₁ as the
-    /// inverse of the second moment, harmonically.
-    pub fn beta(&self, spin_coeff: f64, share: f64, dir2: [f64; 2]) -> f64 {
+    /// β for the spin coefficient s, the force's `share` of the budget and the direction of
+    /// sliding `dir` (any length; the circle's weights do not look at it, and a zero direction
+    /// takes the mean of x and y). The two ends combine over directions as their physics does:
+    /// e₀ as ⟨(d·r)²/r³⟩, linearly in d²; e₁ as the inverse of the second moment, harmonically.
+    pub fn beta(&self, spin_coeff: f64, share: f64, dir: [f64; 2]) -> f64 {
         let isotropic =
             self.spin_end[0] == self.spin_end[1] && self.slip_end[0] == self.slip_end[1];
         let (e0, e1) = if isotropic {
             (self.spin_end[0], self.slip_end[0])
         } else {
+            let (x2, y2) = (dir[0] * dir[0], dir[1] * dir[1]);
+            let d2 = if x2 + y2 > 0.0 && (x2 + y2).is_finite() {
+                [x2 / (x2 + y2), y2 / (x2 + y2)]
+            } else {
+                [0.5, 0.5]
+            };
             (
-                self.spin_end[0] * dir2[0] + self.spin_end[1] * dir2[1],
-                1.0 / (dir2[0] / self.slip_end[0] + dir2[1] / self.slip_end[1]),
+                self.spin_end[0] * d2[0] + self.spin_end[1] * d2[1],
+                1.0 / (d2[0] / self.slip_end[0] + d2[1] / self.slip_end[1]),
             )
         };
         spin_coeff * spin_coeff * (e0 + (e1 - e0) * share * share)

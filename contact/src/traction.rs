@@ -358,15 +358,9 @@ impl TractionLaw {
             }
         };
         let from = if util_of(&olds) > 1e-9 { &olds } else { &inc };
-        let dir2 = {
-            let (x2, y2) = (from[0] * from[0], from[1] * from[1]);
-            if x2 + y2 > 0.0 && (x2 + y2).is_finite() {
-                [x2 / (x2 + y2), y2 / (x2 + y2)]
-            } else {
-                [0.5, 0.5]
-            }
-        };
-        let beta = self.flow.beta(self.spin_coeff, share_of(from), dir2);
+        let beta = self
+            .flow
+            .beta(self.spin_coeff, share_of(from), [from[0], from[1]]);
         let pw = [1.0, 1.0, beta * (kth / kt) * (f_max / m_max).powi(2)];
 
         let mut x = 0.0;
@@ -513,7 +507,7 @@ pub const SATURATION_W: f64 = 0.93;
 /// them the share's square follows Coulomb's numerical integral within 10 % of the weight.
 /// On an ellipse the two ends depend on the sliding direction ([`FlowWeights`]).
 pub fn flow_beta(spin_coeff: f64, share: f64) -> f64 {
-    FlowWeights::CIRCLE.beta(spin_coeff, share, [0.5, 0.5])
+    FlowWeights::CIRCLE.beta(spin_coeff, share, [1.0, 1.0])
 }
 
 /// The relaxation operator of one step: V dt R with R = diag(1/λₓ) ⊕ (C⁻¹K/G) on the
