@@ -1,7 +1,8 @@
 //! The rig's ratio error on the dynamic plant against its quasi-static steady state with
 //! FASTSIM at every contact, and the error's split into its parts.
 //!
-//! `cargo run --release --example rig_reference [-- --exact]`
+//! `cargo run --release --example rig_reference [-- --exact] [--flat]` (`--flat`: flat rims,
+//! whose elliptical patches the runtime law meets less closely than the crowned rims' circles)
 use nhsim::cmd::simulate;
 use nhsim_scenes::builtin::{builtin_path, BUILTIN};
 use nhsim_scenes::schema::PlantKind;
@@ -11,6 +12,7 @@ use nhsim_sim::plant::dynamic::Integrator;
 
 fn main() {
     let exact = std::env::args().any(|a| a == "--exact");
+    let flat = std::env::args().any(|a| a == "--flat");
     let src = BUILTIN.iter().find(|(n, _)| *n == "gear/rig").unwrap().1;
     let pct = |x: f64| format!("{:+.4} %", 100.0 * x).replace('-', "−");
     println!("| α | N | load | plant | FASTSIM steady | law steady | contact angle | radii, axis | IW creep | OW₁ creep | rest |");
@@ -25,6 +27,11 @@ fn main() {
                         "load_torque_n_m = 0.0005",
                         &format!("load_torque_n_m = {load}"),
                     );
+                let text = if flat {
+                    text.replace("[dynamic]\n", "[dynamic]\nflat_rim = true\n")
+                } else {
+                    text
+                };
                 let mut scene = Scene::parse("gear/rig", &builtin_path("gear/rig"), &text).unwrap();
                 if exact {
                     scene.set_integrator(Integrator::Exact);

@@ -77,3 +77,32 @@ fn the_plant_agrees_with_the_quasi_static_fastsim_reference() {
         }
     }
 }
+
+/// On flat rims (elliptical patches, a/b ≈ 0.49) at α = 80° under the heavier load, where
+/// OW₁ is in full spin slip and its creep is most of the error, the plant's ratio error is
+/// within 15 % of the FASTSIM reference's (plus 2e-6) on the implicit integrator: measured
+/// within 0.49 and 0.55 of that allowance at 50 and 120 N. Full slip under spin takes the
+/// patch's own Contensou ends (`FlowWeights`); with the circle's the plant is 1.5 and 1.4
+/// allowances off (−0.051 % against −0.067 % at 50 N). Over the whole grid of the test above,
+/// flat rims meet the allowance at 15 of 16 points (docs/contact.md).
+#[test]
+fn on_flat_rims_spin_saturated_creep_agrees_with_the_fastsim_reference() {
+    for n in [50.0, 120.0] {
+        let src = BUILTIN.iter().find(|(n, _)| *n == "gear/rig").unwrap().1;
+        let text = src
+            .replace("alpha_deg = 30.0", "alpha_deg = 80.0")
+            .replace("preload_n = 50.0", &format!("preload_n = {n}"))
+            .replace("[dynamic]\n", "[dynamic]\nflat_rim = true\n");
+        let scene = Scene::parse("gear/rig", &builtin_path("gear/rig"), &text).unwrap();
+        let s = simulate(&scene, PlantKind::Dynamic, &mut []).unwrap();
+        let plant = s.dynamic.unwrap().rig.unwrap().ratio_error;
+        let m = &scene.model;
+        let law = m.rig_steady([Runtime; 5]).unwrap();
+        let fs = m.rig_steady_from([Fastsim; 5], Some(&law)).unwrap();
+        assert!(
+            (plant - fs.ratio_error).abs() <= 0.15 * fs.ratio_error.abs() + 2e-6,
+            "{n} N: plant {plant:e}, FASTSIM reference {:e}",
+            fs.ratio_error
+        );
+    }
+}
