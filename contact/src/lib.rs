@@ -4,8 +4,9 @@
 //! normal contact ([`hertz`], with [`elliptic`] integrals and [`geometry`], the ball-on-rim
 //! geometry included; [`hunt_crossley`] its damping), subsurface stress
 //! ([`stress`] from the [`kernels`] of Boussinesq and Cerruti), limits ([`limits`]) and the
-//! stateful traction law ([`traction`], its full slip under spin from [`contensou`]), with Kalker's creep coefficients ([`kalker`]) and the
-//! reference steady-state law FASTSIM ([`fastsim`]). SI units throughout: m, N, Pa, s, rad.
+//! stateful traction law ([`traction`], its full slip under spin from [`contensou`]), with
+//! Kalker's creep coefficients ([`kalker`]) and the reference steady-state law FASTSIM
+//! ([`fastsim`]). SI units throughout: m, N, Pa, s, rad.
 
 pub mod contensou;
 pub mod elliptic;
