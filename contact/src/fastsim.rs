@@ -256,16 +256,14 @@ pub fn agreement_points(
     patch_at: impl Fn(f64) -> crate::hertz::Patch,
     nu: f64,
 ) -> Vec<AgreementPoint> {
-    use crate::traction::{ContactKinematics, CreepCoefficients};
+    use crate::traction::ContactKinematics;
     let (loads, xis, etas, phis) = AGREEMENT_GRID;
     let mut points = Vec::with_capacity(loads.len() * xis.len() * etas.len() * phis.len());
     for n in loads {
         let patch = patch_at(n);
         let k = KalkerCoefficients::for_patch(patch.a_x, patch.a_y, nu);
         let mut law = *law;
-        law.creep = CreepCoefficients::from(k);
-        law.spin_coeff = crate::limits::spin_coefficient(patch.a_x, patch.a_y);
-        law.flow = crate::contensou::FlowWeights::for_patch(patch.a_x, patch.a_y);
+        law.shape_to_patch(patch.a_x, patch.a_y, nu);
         let fs = Fastsim::new(patch.a_x, patch.a_y, n, law.mu, law.moduli.g_combined, k);
         let mu_n = law.mu * n;
         let mu_nc = mu_n * patch.c();

@@ -183,6 +183,16 @@ impl TractionLaw {
         }
     }
 
+    /// Sets what the patch's shape decides — Kalker's creep coefficients at Poisson's ratio
+    /// `nu`, the full-slip spin coefficient and the flow's Contensou weights — for the Hertz
+    /// ellipse of semi-axes aₓ (rolling direction) and a_y (any scale: they depend on a/b).
+    pub fn shape_to_patch(&mut self, a_x: f64, a_y: f64, nu: f64) {
+        self.creep =
+            CreepCoefficients::from(crate::kalker::KalkerCoefficients::for_patch(a_x, a_y, nu));
+        self.spin_coeff = crate::limits::spin_coefficient(a_x, a_y);
+        self.flow = FlowWeights::for_patch(a_x, a_y);
+    }
+
     /// Tangential stiffness k_t = 8G*c of a patch [N/m].
     pub fn tangential_stiffness(&self, patch: &Patch) -> f64 {
         8.0 * self.moduli.g_star * patch.c()
@@ -1161,10 +1171,8 @@ mod tests {
         let patch = h.patch(50.0);
         let (ax, ay) = (patch.a_x, patch.a_y);
         assert!((ax / ay - 0.49).abs() < 0.01, "a/b = {}", ax / ay);
-        let mut law = TractionLaw::new(0.1, m, crate::limits::spin_coefficient(ax, ay));
-        law.creep =
-            CreepCoefficients::from(crate::kalker::KalkerCoefficients::for_patch(ax, ay, 0.3));
-        law.flow = FlowWeights::for_patch(ax, ay);
+        let mut law = TractionLaw::new(0.1, m, 3.0 * PI / 16.0);
+        law.shape_to_patch(ax, ay, 0.3);
         let mu_n = law.mu * 50.0;
         let q = crate::stress::PatchQuadrature::new(ax, ay, 48, 96);
         let load = q.integrate(|_, _| 1.0);
@@ -1322,14 +1330,8 @@ mod tests {
             "a/b = {}",
             patch.a_x / patch.a_y
         );
-        let mut law = TractionLaw::new(
-            0.1,
-            m,
-            crate::limits::spin_coefficient(patch.a_x, patch.a_y),
-        );
-        let k = crate::kalker::KalkerCoefficients::for_patch(patch.a_x, patch.a_y, 0.3);
-        law.creep = CreepCoefficients::from(k);
-        law.flow = FlowWeights::for_patch(patch.a_x, patch.a_y);
+        let mut law = TractionLaw::new(0.1, m, 3.0 * PI / 16.0);
+        law.shape_to_patch(patch.a_x, patch.a_y, 0.3);
         law.damping_time_s = 1e-6;
         for (amp, spin_amp, v_roll) in [(1e-6, 30.0, 0.2), (3e-6, 100.0, 0.1), (1e-7, 300.0, 0.3)] {
             let (work, stored) = cycle_work(&law, &patch, amp, 20.0, spin_amp, v_roll);

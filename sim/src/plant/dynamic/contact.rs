@@ -4,11 +4,9 @@
 //! traction law and the allowable normal force; and where a ball touches a wheel.
 
 use super::params::DynamicParams;
-use nhsim_contact::kalker::KalkerCoefficients;
 use nhsim_contact::{
-    allowable_normal_force, ball_on_rim, spin_coefficient, BallOnWheel, ContactModuli,
-    CreepCoefficients, FlowWeights, HertzContact, HertzMethod, HuntCrossley, MaxShear, RimProfile,
-    TractionLaw,
+    allowable_normal_force, ball_on_rim, BallOnWheel, ContactModuli, CreepCoefficients,
+    HertzContact, HertzMethod, HuntCrossley, MaxShear, RimProfile, TractionLaw,
 };
 use rapier3d_f64::math::Vector;
 
@@ -70,10 +68,12 @@ impl ContactModel {
         let hertz = HertzContact::new(kx, ky, moduli.e_star, HertzMethod::Exact);
         let unit = hertz.patch(1.0);
         let shear = MaxShear::search(1.0, unit.a_y / unit.a_x, moduli.poisson_ratio, p.contact.mu);
-        let mut law = TractionLaw::new(p.contact.mu, moduli, spin_coefficient(unit.a_x, unit.a_y));
-        // Kalker's coefficients for this patch's shape (a along the rolling direction) and
-        // the material's Poisson ratio.
-        let k = KalkerCoefficients::for_patch(unit.a_x, unit.a_y, moduli.poisson_ratio);
+        let mut law = TractionLaw::new(p.contact.mu, moduli, 0.0);
+        // Kalker's coefficients, the spin coefficient and the flow's weights for this patch's
+        // shape (a along the rolling direction) and the material's Poisson ratio; a scene may
+        // override the coefficients.
+        law.shape_to_patch(unit.a_x, unit.a_y, moduli.poisson_ratio);
+        let k = law.creep;
         let [c11, c22, c23, c33] = p.contact.creep_override;
         law.creep = CreepCoefficients {
             c11: c11.unwrap_or(k.c11),
@@ -81,7 +81,6 @@ impl ContactModel {
             c23: c23.unwrap_or(k.c23),
             c33: c33.unwrap_or(k.c33),
         };
-        law.flow = FlowWeights::for_patch(unit.a_x, unit.a_y);
         law.damping_time_s = p.contact.bristle_damping_s;
         let allowable_n =
             allowable_normal_force(&hertz, &shear, mat.shear_strength_pa, p.safety_factor);
