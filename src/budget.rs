@@ -60,7 +60,9 @@ pub fn check(
         PlantKind::Kinematic => 600.0,
         PlantKind::Dynamic => 1000.0 + 7500.0 * gears as f64,
     };
-    let rec_bytes = log_rate_hz.map_or(0.0, |r| (duration * r + 1.0) * frame_bytes);
+    // The recording logs at most one frame per step, whatever rate is asked.
+    let step = scene.step_s(plant);
+    let rec_bytes = log_rate_hz.map_or(0.0, |r| (duration * r.min(1.0 / step) + 1.0) * frame_bytes);
     let total = trace_bytes + rec_bytes;
     let free = free_bytes(dir);
     let limit = free.map_or(MAX_OUTPUT_BYTES, |f| f.min(MAX_OUTPUT_BYTES)) as f64;
@@ -85,13 +87,15 @@ pub fn check(
         }
         _ => format!("the {} a run may write", gib(MAX_OUTPUT_BYTES as f64)),
     };
+    let thinner = if rec_bytes > trace_bytes {
+        ", or lower `--log-rate`"
+    } else if plant == PlantKind::Dynamic {
+        ", or thin the trace with `dynamic.trace_interval_s`"
+    } else {
+        ", or lengthen `simulation.dt_s` (the trace has a row per step)"
+    };
     Err(Failure::Input(anyhow!(
-        "{}: field `{field}`: a {duration} s run would write {what}, more than {bound}; shorten the run{}",
+        "{}: field `{field}`: a {duration} s run would write {what}, more than {bound}; shorten the run{thinner}",
         scene.file,
-        if plant == PlantKind::Dynamic {
-            ", or thin the trace with `dynamic.trace_interval_s`"
-        } else {
-            ", or lengthen `simulation.dt_s` (the trace has a row per step)"
-        }
     )))
 }

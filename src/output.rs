@@ -36,11 +36,17 @@ impl TraceWriter {
         })
     }
 
-    /// Flushes buffered rows.
+    /// Flushes buffered rows. A trace that holds no row (a run that failed in its first step)
+    /// is removed rather than left as an empty file.
     pub fn finish(mut self) -> Result<()> {
         self.out
             .flush()
-            .with_context(|| format!("cannot write {}", self.path.display()))
+            .with_context(|| format!("cannot write {}", self.path.display()))?;
+        if !self.header_done {
+            std::fs::remove_file(&self.path)
+                .with_context(|| format!("cannot remove the empty {}", self.path.display()))?;
+        }
+        Ok(())
     }
 }
 

@@ -196,6 +196,59 @@ fn catalogue() -> Vec<Case> {
             needle,
         });
     }
+    // Found by adversarial passes over the CLI: each ran (or stopped late) with nonsense.
+    for (key, bad, needle) in [
+        ("backlash_deg", "1e9", "allowed"),
+        ("backlash_deg", "-1.0", "allowed"),
+    ] {
+        let src = rig_with(&format!("{key} = {bad}"));
+        let line = line_of(&src, &format!("{key} = {bad}"));
+        let field: &'static str = Box::leak(format!("dynamic.{key}").into_boxed_str());
+        v.push(Case {
+            what: field,
+            bytes: src.into_bytes(),
+            at: Some((line, field)),
+            needle,
+        });
+    }
+    // A material so soft that the preload's patch is not small against the radii (a = 7.6 mm
+    // on a 10 mm wheel at E = 1 MPa): Hertz's theory describes no such contact.
+    let soft = format!(
+        "{}\n[material]\nname = \"rubbery\"\nyoungs_modulus_pa = 1e6\npoisson_ratio = 0.3\ndensity_kg_m3 = 7830.0\nshear_strength_pa = 7e8\n",
+        edit(RIG, "preload_n = 50.0", "preload_n = 50.0\nallow_overload = true")
+    );
+    v.push(Case {
+        what: "a preload's patch outside Hertz's small-patch range",
+        at: Some((line_of(&soft, "preload_n"), "dynamic.preload_n")),
+        bytes: soft.into_bytes(),
+        needle: "small-patch",
+    });
+    let blank = format!(
+        "{RIG}\n[material]\nname = \" \"\nyoungs_modulus_pa = 2.08e11\npoisson_ratio = 0.3\ndensity_kg_m3 = 7830.0\nshear_strength_pa = 7e8\n"
+    );
+    v.push(Case {
+        what: "a blank material name",
+        at: Some((line_of(&blank, "name = \" \""), "material.name")),
+        bytes: blank.into_bytes(),
+        needle: "visible character",
+    });
+    // A polynomial plan over almost no travel of φ presses joint 2 against the chart's edge
+    // (89.99999999°): its inputs are astronomically large (the run stopped in its first step).
+    let src = edit(SIM1, "phi_rad = 20.0", "phi_rad = 1e-9");
+    v.push(Case {
+        what: "a polynomial path at the chained form's singularity",
+        at: Some((line_of(&src, "phi_rad = 1e-9"), "target.phi_rad")),
+        bytes: src.into_bytes(),
+        needle: "singularity",
+    });
+    // An [expect] path whose first part is a metric and whose tail is a typo.
+    let src = format!("{RIG}\"dynamic.rig.ratio_eror\" = {{ value = 0.0, tol = 1e-3 }}\n");
+    v.push(Case {
+        what: "an [expect] path with a typo past its first part",
+        at: Some((line_of(&src, "ratio_eror"), "expect.dynamic.rig.ratio_eror")),
+        bytes: src.into_bytes(),
+        needle: "ratio_error",
+    });
     let src = edit(SIM1, "duration_s = 10.0", "duration_s = 1e-6");
     v.push(Case {
         what: "a plan shorter than one step",

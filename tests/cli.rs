@@ -358,20 +358,46 @@ fn material_with_impossible_poisson_ratio_is_rejected() {
     );
 }
 
-/// An open-loop plan over almost no φ travel asks for |u₁| ≈ 1e20 rad/s: the kinematic plant
-/// stops at the first step that turns a joint by more than half a radian, naming the joint and
-/// the time, instead of finishing with θ₁ = 1e18°.
+/// An open-loop plan over little φ travel (0.5 rad for 40° of every joint) takes joint 1 to
+/// 89.88° and asks |u₁| of thousands of rad/s there: the kinematic plant stops at the first
+/// step that turns a joint by more than half a radian, naming the joint and the time, instead
+/// of finishing with θ₁ = 1e18°. It fails in its first step, so no trace is left behind (an
+/// empty trace.csv before).
 #[test]
 fn a_command_that_outruns_the_step_stops_the_run() {
-    let src = SIM1.replacen("phi_rad = 20.0", "phi_rad = 1e-9", 1);
+    let src = SIM1.replacen("phi_rad = 20.0", "phi_rad = 0.5", 1);
     let dir = tempfile::tempdir().unwrap();
     let a = run_scene(dir.path(), &src).code(3);
     let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
     assert!(
-        err.contains("joint") && err.contains("in one step") && err.contains("t = "),
+        err.contains("joint 1") && err.contains("in one step") && err.contains("t = 0.001"),
         "{err}"
     );
     assert!(!err.to_lowercase().contains("nan"), "{err}");
+    assert!(!dir.path().join("out/trace.csv").exists());
+}
+
+/// What only building the law can find is still located at its table: a Riccati equation
+/// without a stabilising solution (Q = 0) and a limits plan whose margin leaves not even rest
+/// feasible.
+#[test]
+fn a_law_that_cannot_be_built_is_refused_at_its_table() {
+    let sim4 = include_str!("../scenes/builtin/paper/sim4.toml");
+    let q0 = sim4.replacen("q_diag = [1.0, 1.0, 1.0]", "q_diag = [0.0, 0.0, 0.0]", 1);
+    rejects(
+        &q0,
+        line_of(&q0, "q_diag"),
+        "controller.pseudolinear.lqr",
+        "Riccati",
+    );
+    let p4 = include_str!("../scenes/builtin/paper/proto4-limits.toml");
+    let tiny = p4.replacen("margin = 0.8", "margin = 1e-300", 1);
+    rejects(
+        &tiny,
+        line_of(&tiny, "margin = 1e-300"),
+        "controller.polynomial.time_scaling",
+        "even rest does not",
+    );
 }
 
 /// A rig whose run ends before its ratio window opens (2·ramp_s) reports the ratio as not

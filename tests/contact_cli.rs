@@ -130,11 +130,22 @@ fn poisson_ratio_outside_its_range_is_rejected() {
         "[material]\nname = \"odd\"\nyoungs_modulus_pa = 2e11\npoisson_ratio = 0.7\ndensity_kg_m3 = 7800\nshear_strength_pa = 7e8\n",
     )
     .unwrap();
+    // Located at its line (4) and column.
     contact(&["--material", f.to_str().unwrap()])
         .code(2)
         .stderr(
-            predicate::str::contains("poisson_ratio").and(predicate::str::contains("[0, 0.5)")),
+            predicate::str::contains("poisson_ratio")
+                .and(predicate::str::contains("[0, 0.5)"))
+                .and(predicate::str::contains("m.toml:4:")),
         );
+    std::fs::write(
+        &f,
+        "[material]\nname = \"\"\nyoungs_modulus_pa = 2e11\npoisson_ratio = 0.3\ndensity_kg_m3 = 7800\nshear_strength_pa = 7e8\n",
+    )
+    .unwrap();
+    contact(&["--material", f.to_str().unwrap()])
+        .code(2)
+        .stderr(predicate::str::contains("m.toml:2:").and(predicate::str::contains("visible")));
 }
 
 /// A force whose patch is more than a tenth of the smallest radius is outside Hertz's theory

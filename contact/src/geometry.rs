@@ -13,7 +13,10 @@ pub const RADIUS_RANGE_M: std::ops::RangeInclusive<f64> = 1e-6..=10.0;
 
 /// A geometry that is not physical.
 #[derive(Debug, Error, Clone, PartialEq)]
-#[error("{field} = {value} m is outside the allowed range [1e-6, 10] m")]
+#[error(
+    "{field} = {value} m is outside the allowed range {} m",
+    crate::text::closed(&RADIUS_RANGE_M)
+)]
 pub struct GeometryError {
     /// The offending argument.
     pub field: &'static str,

@@ -20,6 +20,7 @@ pub mod kernels;
 pub mod limits;
 pub mod material;
 pub mod stress;
+pub mod text;
 pub mod traction;
 mod vec3;
 

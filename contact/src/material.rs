@@ -18,6 +18,19 @@ pub enum MaterialError {
         /// Allowed range, written out.
         allowed: &'static str,
     },
+    /// A name that messages could not show.
+    #[error("material name `{0}` must hold a visible character (it names the material in messages and reports)")]
+    Name(String),
+}
+
+impl MaterialError {
+    /// The field the error is about.
+    pub fn field(&self) -> &'static str {
+        match self {
+            Self::Range { field, .. } => field,
+            Self::Name(_) => "name",
+        }
+    }
 }
 
 /// An isotropic linear-elastic material.
@@ -61,8 +74,11 @@ impl Material {
     /// range of Kalker's creep table, which the traction law reads; below 0 its interpolation
     /// in ν gives a negative C₂₃, found by fuzzing),
     /// ρ ∈ [1, 1e5] kg/m³, strength ∈ [1 kPa, 1 TPa]. (Outside them Hertz results leave f64's
-    /// range; fuzzing found E = 1e-312 Pa giving an infinite patch.)
+    /// range; fuzzing found E = 1e-312 Pa giving an infinite patch.) The name must not be blank.
     pub fn validate(&self) -> Result<(), MaterialError> {
+        if self.name.trim().is_empty() {
+            return Err(MaterialError::Name(self.name.clone()));
+        }
         let bad = |field, value, allowed| {
             Err(MaterialError::Range {
                 material: self.name.clone(),

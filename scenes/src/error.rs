@@ -32,3 +32,29 @@ impl fmt::Display for SceneError {
 }
 
 impl std::error::Error for SceneError {}
+
+/// Where a part of a scene file is, kept past validation for the errors that only building
+/// its law can find (a limits plan that no motion meets, a Riccati equation without a
+/// stabilising solution).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Site {
+    /// 1-based line (0 when unknown).
+    pub line: usize,
+    /// 1-based column.
+    pub column: usize,
+    /// Dotted field path.
+    pub field: String,
+}
+
+impl Site {
+    /// `message` as an error of `file` at this site.
+    pub fn error(&self, file: &str, message: impl Into<String>) -> SceneError {
+        SceneError {
+            file: file.to_string(),
+            line: self.line,
+            column: self.column,
+            field: self.field.clone(),
+            message: message.into(),
+        }
+    }
+}

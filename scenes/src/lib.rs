@@ -9,6 +9,7 @@ pub mod builtin;
 pub mod error;
 pub mod fuzzing;
 pub mod locate;
+pub mod metric;
 pub mod run;
 pub mod scene;
 pub mod schema;

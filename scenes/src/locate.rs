@@ -77,6 +77,16 @@ impl<'a> SourceMap<'a> {
         best
     }
 
+    /// Span of the value of `key` in top-level table `table`, where the key itself may hold
+    /// dots (`[expect]`'s `"dynamic.rig.ratio_error"`); else of the table.
+    pub fn span_of_key(&self, table: &str, key: &str) -> Option<Range<usize>> {
+        let t = self.root.as_ref()?.get_ref().get(table)?;
+        match t.get_ref().as_table().and_then(|t| t.get(key)) {
+            Some(v) => Some(v.span()),
+            None => Some(t.span()),
+        }
+    }
+
     /// The dotted path of the innermost field whose value contains `span`.
     pub fn path_at(&self, span: &Range<usize>) -> String {
         fn walk(t: &DeTable, span: &Range<usize>, prefix: &str, out: &mut String) {

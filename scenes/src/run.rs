@@ -102,7 +102,7 @@ impl Scene {
             };
             return Ok((d, field));
         }
-        let input = |e: ControlError| RunError::Input(format!("{}: controller: {e}", self.file));
+        let input = |e: ControlError| self.controller_error(e);
         let mut c = self.controller().map_err(input)?;
         c.sample(0.0, &self.initial()).map_err(input)?;
         let h = c.horizon().ok_or_else(|| {
@@ -112,6 +112,15 @@ impl Scene {
             ))
         })?;
         Ok((h, "controller.polynomial.duration_s"))
+    }
+
+    /// A law that could not be built or planned, at its table in the file.
+    fn controller_error(&self, e: ControlError) -> RunError {
+        RunError::Input(
+            self.controller_site
+                .error(&self.file, e.to_string())
+                .to_string(),
+        )
     }
 
     /// The time step `plant` runs at [s].
@@ -125,9 +134,7 @@ impl Scene {
     /// Builds the run on `plant`.
     pub fn build(&self, plant: PlantKind) -> Result<Run, RunError> {
         let input = |e: String| RunError::Input(format!("{}: {e}", self.file));
-        let controller = self
-            .controller()
-            .map_err(|e| input(format!("controller: {e}")))?;
+        let controller = self.controller().map_err(|e| self.controller_error(e))?;
         let plant_box: Box<dyn Plant + Send> = match plant {
             PlantKind::Kinematic => {
                 let arm = self
@@ -276,9 +283,9 @@ impl Scene {
         };
         let mut law = self
             .polynomial(arm, p)
-            .map_err(|e| input(format!("controller: {e}")))?;
+            .map_err(|e| self.controller_error(e))?;
         law.sample(0.0, &arm.initial)
-            .map_err(|e| input(format!("controller: {e}")))?;
+            .map_err(|e| self.controller_error(e))?;
         let (path, timed) = law.planned().expect("planned at its first sample");
         let timing = match p.time_scaling.as_ref().map(|t| t.mode) {
             None => "unscaled".to_string(),

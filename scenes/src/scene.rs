@@ -91,6 +91,8 @@ pub struct Scene {
     pub model: GearModel,
     /// Interval between trace rows on the dynamic plant [s].
     pub trace_interval_s: f64,
+    /// Where the law's table is, for what only building the law finds.
+    pub controller_site: crate::error::Site,
 }
 
 impl Scene {

@@ -4,29 +4,8 @@ use super::{load_scene, make_exact, simulate};
 use crate::cli::CheckArgs;
 use crate::Failure;
 use nhsim_scenes::{Check, BUILTIN};
-use nhsim_sim::run::metrics::RunSummary;
 
-/// Looks up `metric` in a summary: `error_index_deg`, `final_theta_deg[1]`,
-/// `dynamic.rig.ratio_error`, `dynamic.gears[0].contacts[2].slip_fraction`. Booleans read as
-/// 1 (true) and 0 (false).
-pub fn metric(summary: &RunSummary, metric: &str) -> Option<f64> {
-    let root = serde_json::to_value(summary).ok()?;
-    let mut v = &root;
-    for part in metric.split('.') {
-        let (key, rest) = match part.find('[') {
-            Some(i) => (&part[..i], &part[i..]),
-            None => (part, ""),
-        };
-        v = v.get(key)?;
-        for idx in rest.split('[').filter(|s| !s.is_empty()) {
-            v = v.get(idx.trim_end_matches(']').parse::<usize>().ok()?)?;
-        }
-    }
-    match v {
-        serde_json::Value::Bool(b) => Some(if *b { 1.0 } else { 0.0 }),
-        other => other.as_f64(),
-    }
-}
+pub use nhsim_scenes::metric::metric;
 
 fn describe(c: &Check) -> String {
     match c {

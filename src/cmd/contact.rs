@@ -5,6 +5,7 @@ use crate::plot;
 use crate::Failure;
 use anyhow::{anyhow, Context};
 use nhsim_contact::geometry::RADIUS_RANGE_M;
+use nhsim_contact::text::{closed, number};
 use nhsim_contact::traction::FRICTION_RANGE;
 use nhsim_contact::{
     allowable_normal_force, BallOnWheel, ContactModuli, HertzContact, HertzMethod, Material,
@@ -115,9 +116,12 @@ pub fn load_material(arg: &str) -> Result<Material, Failure> {
             .unwrap_or((1, 1));
         Failure::Input(anyhow!("{arg}:{l}:{c}: {}", e.message().trim()))
     })?;
-    f.material
-        .validate()
-        .map_err(|e| Failure::Input(anyhow!("{arg}: {e}")))?;
+    f.material.validate().map_err(|e| {
+        let (l, c) = nhsim_scenes::locate::SourceMap::new(&src)
+            .span_of(&format!("material.{}", e.field()))
+            .map_or((1, 1), |s| nhsim_scenes::locate::line_col(&src, s.start));
+        Failure::Input(anyhow!("{arg}:{l}:{c}: {e}"))
+    })?;
     Ok(f.material)
 }
 
@@ -130,7 +134,11 @@ pub fn main(a: ContactArgs) -> Result<(), Failure> {
         } else {
             Err(bad(
                 name,
-                format!("{v:e} m is outside the allowed range [1e-6, 10] m"),
+                format!(
+                    "{} m is outside the allowed range {} m",
+                    number(v),
+                    closed(&RADIUS_RANGE_M)
+                ),
             ))
         }
     };
@@ -150,8 +158,9 @@ pub fn main(a: ContactArgs) -> Result<(), Failure> {
             return Err(bad(
                 "crown-radius",
                 format!(
-                    "{crown_radius_m} m is larger than the wheel radius {} m: the crown's torus would cross the wheel's axis (allowed [1e-6, wheel radius]; use --flat for a flatter rim)",
-                    geom.wheel_radius_m
+                    "{crown_radius_m} m is larger than the wheel radius {} m: the crown's torus would cross the wheel's axis (allowed [{}, wheel radius]; use --flat for a flatter rim)",
+                    geom.wheel_radius_m,
+                    number(*RADIUS_RANGE_M.start())
                 ),
             ));
         }
@@ -159,7 +168,11 @@ pub fn main(a: ContactArgs) -> Result<(), Failure> {
     if !(a.mu.is_finite() && FRICTION_RANGE.contains(&a.mu)) {
         return Err(bad(
             "mu",
-            format!("{} is outside the allowed range [0, 2]", a.mu),
+            format!(
+                "{} is outside the allowed range {}",
+                number(a.mu),
+                closed(&FRICTION_RANGE)
+            ),
         ));
     }
     if !(a.safety_factor.is_finite() && a.safety_factor > 0.0 && a.safety_factor <= 100.0) {

@@ -70,13 +70,13 @@ fn print_human(name: &str, pa: &PlanAssessment) {
                 .onset_s
                 .map_or(String::new(), |t| format!("; > 1 from t = {t:.3} s"));
             println!(
-                "  gear {} {:<4} {:7.3} at t = {:7.3} s (s = {:6.3} s){onset}   [rigid {:.3}]",
+                "  gear {} {:<4} {} at t = {:7.3} s (s = {:6.3} s){onset}   [rigid {}]",
                 g + 1,
                 c.name,
-                c.worst_ratio,
+                ratio(c.worst_ratio, 7),
                 c.at_t_s,
                 c.at_s,
-                c.rigid_worst_ratio
+                ratio(c.rigid_worst_ratio, 0)
             );
         }
     }
@@ -89,6 +89,16 @@ fn print_human(name: &str, pa: &PlanAssessment) {
     println!("verdict   {}", r.verdict.as_str());
     for f in &r.findings {
         println!("          {f}");
+    }
+}
+
+/// A required/available ratio in `width` columns; where the motion asks a contact's normal
+/// force to pull (no capacity: the ratio is infinite), "lifts off".
+fn ratio(x: f64, width: usize) -> String {
+    if x.is_finite() {
+        format!("{x:width$.3}")
+    } else {
+        format!("{:>width$}", "lifts off")
     }
 }
 

@@ -151,16 +151,16 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
         }
         match (&sink, &frames) {
             (Some(Sink::File(p)), Some(n)) => println!(
-                "recording {} ({n} frames at {} Hz)",
+                "recording {} ({n} frames, {})",
                 p.display(),
-                a.log_rate
+                log_rate_text(a.log_rate, scene.step_s(plant))
             ),
             (Some(Sink::Connect(url)), Some(n)) => {
                 let url = url.as_deref().unwrap_or(nhsim_viewer::DEFAULT_URL);
                 if delivered {
                     println!(
-                        "viewer    reached at {url}: streamed {n} frames at {} Hz",
-                        a.log_rate
+                        "viewer    reached at {url}: streamed {n} frames, {}",
+                        log_rate_text(a.log_rate, scene.step_s(plant))
                     );
                 } else {
                     println!(
@@ -170,8 +170,8 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
                 }
             }
             (Some(Sink::Spawn), Some(n)) => println!(
-                "viewer    started: streamed {n} frames at {} Hz{}",
-                a.log_rate,
+                "viewer    started: streamed {n} frames, {}{}",
+                log_rate_text(a.log_rate, scene.step_s(plant)),
                 if delivered {
                     ""
                 } else {
@@ -319,5 +319,18 @@ pub fn print_human(s: &RunSummary) {
                 }
             );
         }
+    }
+}
+
+/// The recording's rate as logged: at most one frame per step of `step_s` [s].
+fn log_rate_text(asked_hz: f64, step_s: f64) -> String {
+    if asked_hz * step_s > 1.0 {
+        format!(
+            "one per step at {} Hz (--log-rate {} Hz is above the step rate)",
+            1.0 / step_s,
+            asked_hz
+        )
+    } else {
+        format!("at {asked_hz} Hz")
     }
 }

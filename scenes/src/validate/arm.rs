@@ -7,8 +7,19 @@ use crate::scene::ArmSetup;
 use crate::schema::{
     ControllerSpec, ManipulatorSpec, ScalingMode, TargetSpec, TimeDilationSpec, DEFAULT_MARGIN,
 };
+use nhsim_sim::control::polynomial::PolynomialPlan;
+use nhsim_sim::model::chained::ChainedForm;
 use nhsim_sim::model::kinematics::{GearConstants, GearTrain};
 use nhsim_sim::{Configuration, MAX_JOINTS, MIN_JOINTS};
+
+/// Instants at which a polynomial plan's path is searched for its nearest approach to the
+/// chained form's singularity.
+const PATH_SAMPLES: usize = 4097;
+
+/// How near a polynomial plan's path may come to |θ| = 90° [deg]. The inputs grow as 1/cos θ:
+/// ×570 at the bound. The shipped paths keep 2.3° or more (paper/arm6-limits' joint 1 peaks at
+/// 87.7°); a plan over Δφ = 1e-9 rad comes within 5e-5°.
+const SINGULARITY_MARGIN_DEG: f64 = 0.1;
 
 /// The arm of a scene, validated.
 pub(crate) fn arm(
@@ -107,6 +118,23 @@ pub(crate) fn arm(
                 return Err(v.err(
                     "target.phi_rad",
                     "must differ from manipulator.phi0_rad: b₀ = 0 makes M of (34) singular",
+                ));
+            }
+            // The run plans from the first encoder reading, the initial configuration here.
+            let plan =
+                PolynomialPlan::new(ChainedForm::new(gears), &initial, &target, p.duration_s)
+                    .map_err(|e| v.err("target.phi_rad", e.to_string()))?;
+            let (t, joint, theta) = plan.nearest_singularity(PATH_SAMPLES);
+            if theta.is_nan() || theta.abs() >= (90.0 - SINGULARITY_MARGIN_DEG).to_radians() {
+                return Err(v.err(
+                    "target.phi_rad",
+                    format!(
+                        "the polynomial path over Δφ = {} rad takes joint {joint} to {}° at t = {} s of {} s, within {SINGULARITY_MARGIN_DEG}° of the chained form's singularity |θ| = 90° (Corollary 1), where the plan's inputs grow without bound (a larger |φd − φ0| gives the joints room to steer)",
+                        super::number(target_spec.phi_rad - m.phi0_rad),
+                        super::number(theta.to_degrees()),
+                        super::number(t),
+                        super::number(p.duration_s)
+                    ),
                 ));
             }
             if let Some(ts) = &p.time_scaling {

@@ -132,7 +132,8 @@ pub(crate) fn dynamic(
                 v.err(
                     &f("crown_radius_m"),
                     format!(
-                        "{crown} m is outside the allowed range [1e-6, wheel_radius_m = {} m]: the crowned-rim geometry holds its contact on the rim only up to the wheel's radius (use flat_rim = true for a flatter rim)",
+                        "{crown} m is outside the allowed range [{}, wheel_radius_m = {} m]: the crowned-rim geometry holds its contact on the rim only up to the wheel's radius (use flat_rim = true for a flatter rim)",
+                        super::number(r_lo),
                         g.wheel_radius_m
                     ),
                 )
@@ -183,7 +184,11 @@ pub(crate) fn dynamic(
         d.shaft_damping_n_m_s_per_rad,
         2e-3,
     )?;
-    p.shaft.backlash_rad = nonneg("backlash_deg", d.backlash_deg, 0.0)?.to_radians();
+    // A gear train's backlash is arcminutes; past 10° the shaft's dead zone, not the gear,
+    // would decide where the next joint is.
+    let backlash = d.backlash_deg.unwrap_or(0.0);
+    v.range(&f("backlash_deg"), backlash, 0.0, 10.0, true)?;
+    p.shaft.backlash_rad = backlash.to_radians();
     let length = pos("link_length_m", d.link_length_m, 0.12)?;
     let mass = pos("link_mass_kg", d.link_mass_kg, 0.3)?;
     let link = LinkParams {
@@ -267,6 +272,32 @@ pub(crate) fn dynamic(
                 newtons(weight),
                 newtons(weight),
                 newtons(allowable)
+            ),
+        ));
+    }
+    // Hertz's theory holds for a patch small against the bodies' radii (as `nhsim contact`
+    // holds its forces to): a soft material can spread the preload's patch past a tenth of the
+    // smallest radius, where the contact, its stress and its traction describe nothing real.
+    // a ∝ N^{1/3}: the largest preload inside is N (0.1 R / a)³.
+    let geo = &model.params.gear;
+    let r_min = match geo.rim {
+        RimProfile::Crowned { crown_radius_m } => crown_radius_m,
+        RimProfile::Flat => f64::INFINITY,
+    }
+    .min(geo.ball_radius_m)
+    .min(geo.wheel_radius_m);
+    let patch = model.contact.hertz.patch(preload);
+    let a_max = patch.a_x.max(patch.a_y);
+    if a_max.is_nan() || a_max > 0.1 * r_min {
+        return Err(v.err(
+            &f(field),
+            format!(
+                "at the preload {} N the contact patch's semi-axis {} m is more than a tenth of the smallest radius {} m with material `{}`: outside Hertz's small-patch range (preloads up to {} N keep within it)",
+                newtons(preload),
+                super::number(a_max),
+                super::number(r_min),
+                material.name,
+                newtons(preload * (0.1 * r_min / a_max).powi(3))
             ),
         ));
     }

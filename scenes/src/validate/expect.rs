@@ -15,16 +15,24 @@ pub(crate) fn expectations(
     let mut expect = Vec::new();
     for (metric, e) in raw {
         let f = format!("expect.{metric}");
+        // The metric is one key, dots and brackets included: locate it whole.
+        let relocate = |mut e: SceneError| {
+            let at = v.err_key("expect", metric, "");
+            (e.line, e.column) = (at.line, at.column);
+            e
+        };
         let base = metric.split(['[', '.']).next().unwrap_or("");
         if !RunSummary::METRICS.contains(&base) {
-            return Err(v.err(
-                &f,
+            return Err(v.err_key(
+                "expect",
+                metric,
                 format!(
                     "unknown metric `{metric}`; known: {}",
                     RunSummary::METRICS.join(", ")
                 ),
             ));
         }
+        crate::metric::check_path(metric).map_err(|why| v.err_key("expect", metric, why))?;
         let check = match (e.value, e.tol, e.max, e.min) {
             (Some(value), Some(tol), None, None) => {
                 v.range(
@@ -33,8 +41,10 @@ pub(crate) fn expectations(
                     f64::NEG_INFINITY,
                     f64::INFINITY,
                     true,
-                )?;
-                v.range(&format!("{f}.tol"), tol, 0.0, f64::INFINITY, true)?;
+                )
+                .map_err(relocate)?;
+                v.range(&format!("{f}.tol"), tol, 0.0, f64::INFINITY, true)
+                    .map_err(relocate)?;
                 Check::Near { value, tol }
             }
             (None, None, Some(b), None) => {
@@ -44,7 +54,8 @@ pub(crate) fn expectations(
                     f64::NEG_INFINITY,
                     f64::INFINITY,
                     true,
-                )?;
+                )
+                .map_err(relocate)?;
                 Check::AtMost(b)
             }
             (None, None, None, Some(b)) => {
@@ -54,12 +65,14 @@ pub(crate) fn expectations(
                     f64::NEG_INFINITY,
                     f64::INFINITY,
                     true,
-                )?;
+                )
+                .map_err(relocate)?;
                 Check::AtLeast(b)
             }
             _ => {
-                return Err(v.err(
-                    &f,
+                return Err(v.err_key(
+                    "expect",
+                    metric,
                     "must be `{ value = …, tol = … }`, `{ max = … }` or `{ min = … }`",
                 ))
             }

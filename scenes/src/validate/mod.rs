@@ -49,6 +49,21 @@ impl<'a> Validator<'a> {
         }
     }
 
+    /// An error at `key` of top-level table `table`, the key taken whole (it may hold dots).
+    pub(crate) fn err_key(&self, table: &str, key: &str, message: impl Into<String>) -> SceneError {
+        let (line, column) = self
+            .map
+            .span_of_key(table, key)
+            .map_or((1, 1), |s| line_col(self.src, s.start));
+        SceneError {
+            file: self.file.to_string(),
+            line,
+            column,
+            field: format!("{table}.{key}"),
+            message: message.into(),
+        }
+    }
+
     /// v finite and in (lo, hi) / [lo, hi] as `closed` says.
     pub(crate) fn range(
         &self,
@@ -79,6 +94,16 @@ impl<'a> Validator<'a> {
                 number(hi)
             ),
         ))
+    }
+
+    /// Where `field` is (or the table it belongs in).
+    pub(crate) fn site(&self, field: &str) -> crate::error::Site {
+        let e = self.err(field, "");
+        crate::error::Site {
+            line: e.line,
+            column: e.column,
+            field: e.field,
+        }
     }
 
     /// Whether the file gives `field` itself (a default fills fields it leaves out).
@@ -125,17 +150,7 @@ impl<'a> Validator<'a> {
     }
 }
 
-/// A number as an error message shows it: plainly between 1e-4 and 1e9 in magnitude, in
-/// exponent form outside (so that 1e300 is not 301 digits), ±∞ as such.
-pub(crate) fn number(x: f64) -> String {
-    if x.is_infinite() {
-        if x > 0.0 { "∞" } else { "−∞" }.to_string()
-    } else if x != 0.0 && !(1e-4..1e9).contains(&x.abs()) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
-    }
-}
+pub(crate) use nhsim_contact::text::number;
 
 /// The whole scene from its parsed file.
 pub(crate) fn scene(
@@ -204,10 +219,9 @@ pub(crate) fn scene(
         .material
         .clone()
         .unwrap_or_else(nhsim_contact::Material::suj2);
-    material.validate().map_err(|e| {
-        let nhsim_contact::material::MaterialError::Range { field, .. } = &e;
-        v.err(&format!("material.{field}"), e.to_string())
-    })?;
+    material
+        .validate()
+        .map_err(|e| v.err(&format!("material.{}", e.field()), e.to_string()))?;
     let (model, trace_interval_s) =
         dynamic::dynamic(&raw.dynamic, raw.rig.as_ref(), arm.as_ref(), &material, v)?;
     let plant = match (raw.rig.is_some(), s.plant) {
@@ -221,6 +235,21 @@ pub(crate) fn scene(
         (false, p) => p.unwrap_or_default(),
     };
     let expect = expect::expectations(&raw.expect, v)?;
+    // What a law's build can still refuse is its table's: the time scaling's when a plan is
+    // timed to limits, else the law's own.
+    let controller_site = match &raw.controller {
+        _ if raw.rig.is_some() => v.site("rig"),
+        Some(crate::schema::ControllerSpec::Polynomial(p)) if p.time_scaling.is_some() => {
+            v.site("controller.polynomial.time_scaling")
+        }
+        Some(crate::schema::ControllerSpec::Polynomial(_)) => v.site("controller.polynomial"),
+        Some(crate::schema::ControllerSpec::Sordalen(_)) => v.site("controller.sordalen"),
+        Some(crate::schema::ControllerSpec::Pseudolinear(p)) if p.lqr.is_some() => {
+            v.site("controller.pseudolinear.lqr")
+        }
+        Some(crate::schema::ControllerSpec::Pseudolinear(_)) => v.site("controller.pseudolinear"),
+        None => v.site("controller"),
+    };
 
     Ok(Scene {
         name: name.into(),
@@ -234,5 +263,6 @@ pub(crate) fn scene(
         material,
         model,
         trace_interval_s,
+        controller_site,
     })
 }

@@ -62,7 +62,7 @@ pub struct DilationSpec {
 }
 
 /// What a time-dilated run reports of its clock.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct DilationReport {
     /// The law's clock at the end [s].
     pub clock_s: f64,

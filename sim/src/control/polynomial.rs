@@ -146,6 +146,27 @@ impl PolynomialPlan {
         z
     }
 
+    /// Where, of `samples` (≥ 2) evenly spaced instants in [0, T], the planned path comes
+    /// closest to the chart's singularity |θᵢ| = 90° of Corollary 1: (t [s], 1-based joint,
+    /// θ [rad]). θ_{n−1} = zₙ is a polynomial in t and the other joints come from atan, so the
+    /// path stays inside the chart, but a plan over almost no travel of φ (zₙ's coefficients
+    /// grow as 1/Δφⁿ⁻²) presses a joint against its edge, where the inputs grow as 1/cos θ
+    /// without bound. A sampled search: an excursion between two samples is not seen.
+    pub fn nearest_singularity(&self, samples: usize) -> (f64, usize, f64) {
+        let samples = samples.max(2);
+        let mut worst: (f64, usize, f64) = (0.0, 1, 0.0);
+        for k in 0..samples {
+            let t = self.t_final * k as f64 / (samples - 1) as f64;
+            let x = self.form.from_chained(&self.chained_state(t));
+            for (j, &th) in x.theta().iter().enumerate() {
+                if th.is_nan() || th.abs() > worst.2.abs() {
+                    worst = (t, j + 1, th);
+                }
+            }
+        }
+        worst
+    }
+
     /// The chained form this plan steers.
     pub fn form(&self) -> &ChainedForm {
         &self.form
@@ -319,6 +340,37 @@ mod tests {
             assert!((a.get(i) - z0.get(i)).abs() < 1e-12);
             assert!((b.get(i) - zt.get(i)).abs() < 1e-9 * (1.0 + zt.get(i).abs()));
         }
+    }
+
+    /// Paper simulation 1's path (−20° → 20° over Δφ = 20 rad) peaks at 52.7° on joint 1 (the
+    /// same path sampled by the kinematic run's max |θ|); over Δφ = 1e-9 rad joint 2 is pressed
+    /// to within 1e-8° of 90°, and the peak moves toward the edge as Δφ shrinks.
+    #[test]
+    fn a_path_over_little_phi_travel_presses_a_joint_to_the_charts_edge() {
+        let form = ChainedForm::new(GearConstants::new(&[0.1, 0.1, 1.0]).unwrap());
+        let start = Configuration::new(&[-20f64.to_radians(); 3], 0.0);
+        let peak = |dphi: f64| {
+            let goal = Configuration::new(&[20f64.to_radians(); 3], dphi);
+            let plan = PolynomialPlan::new(form, &start, &goal, 10.0).unwrap();
+            plan.nearest_singularity(4097)
+        };
+        let (_, joint, theta) = peak(20.0);
+        assert_eq!(joint, 1);
+        assert!(
+            (theta.abs().to_degrees() - 52.68).abs() < 0.01,
+            "{}",
+            theta.to_degrees()
+        );
+        let (t, joint, theta) = peak(1e-9);
+        assert_eq!(joint, 2);
+        assert!(
+            90.0 - theta.abs().to_degrees() < 1e-8,
+            "{}",
+            theta.to_degrees()
+        );
+        assert!((t - 5.0).abs() < 0.01, "{t}");
+        let far = [2.0, 0.5, 0.1].map(|d| 90.0 - peak(d).2.abs().to_degrees());
+        assert!(far[0] > far[1] && far[1] > far[2], "{far:?}");
     }
 
     #[test]

@@ -63,7 +63,7 @@ pub const REFINE_ROUNDS: usize = 8;
 pub const REFINE_TOLERANCE: f64 = 0.01;
 
 /// What a limit-aware planner reports of the motion it planned.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct PlanReport {
     /// The planned motion's duration [s].
     pub duration_s: f64,
@@ -176,7 +176,7 @@ pub struct LimitRow {
 pub enum ToppError {
     /// No speed profile meets the constraints: at `s` not even standing still does.
     #[error(
-        "no motion along the path meets the limits: at s = {s:.4} s of the plan even rest does not"
+        "no motion along the path meets the limits: at s = {s:.4} s of the plan even rest does not (standing still there already asks more of a capacity than the margin allows)"
     )]
     Infeasible {
         /// Where [s].

@@ -43,7 +43,7 @@ impl Observer for RunMetrics {
 }
 
 /// The summary of one run: what `summary.json` holds and what `[expect]` entries check.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
 pub struct RunSummary {
     /// Scene name (shipped name or file path).
     pub scene: String,
@@ -95,6 +95,41 @@ impl RunSummary {
     /// ratio was measured.
     pub fn rig_ratio_error(&self) -> Option<f64> {
         self.dynamic.as_ref()?.rig.as_ref()?.ratio_error
+    }
+
+    /// A summary of every shape a run can give: each optional part present, one element in
+    /// each list, all numbers 0. `[expect]` paths are checked against it when a scene loads.
+    pub fn template() -> Self {
+        use crate::run::report::{
+            ContactReport, DynamicReport, GearReport, MotorReport, NewtonReport, RigReport,
+        };
+        Self {
+            final_theta_deg: vec![0.0],
+            target_theta_deg: vec![0.0],
+            max_abs_theta_deg: vec![0.0],
+            time_scale_factor: Some(0.0),
+            planned: Some(Default::default()),
+            dilation: Some(Default::default()),
+            dynamic: Some(DynamicReport {
+                gears: vec![GearReport {
+                    contacts: vec![ContactReport {
+                        first_gross_slip_s: Some(0.0),
+                        ..Default::default()
+                    }],
+                    ..Default::default()
+                }],
+                motors: vec![MotorReport::default()],
+                rig: Some(RigReport {
+                    ratio: Some(0.0),
+                    ratio_error: Some(0.0),
+                    friction_limit_torque_n_m: Some(0.0),
+                    ..Default::default()
+                }),
+                newton: Some(NewtonReport::default()),
+                ..Default::default()
+            }),
+            ..Default::default()
+        }
     }
 
     /// Names an `[expect]` entry may check (array metrics take an index: `final_theta_deg[0]`;

@@ -558,11 +558,17 @@ impl Assessment {
                     .enumerate()
                     .map(|(c, w)| {
                         if let Some(on) = w.onset {
+                            // An infinite ratio: the motion asks the contact to pull, so it
+                            // lifts off and passes nothing.
+                            let need = if w.ratio.is_finite() {
+                                format!("needs {:.2}× the traction it can pass", w.ratio)
+                            } else {
+                                "lifts off (the motion asks its normal force to pull)".into()
+                            };
                             findings.push(format!(
-                                "gear {} {}: needs {:.2}× the traction it can pass at t = {:.3} s; from t = {:.3} s",
+                                "gear {} {}: {need} at t = {:.3} s; from t = {:.3} s",
                                 g + 1,
                                 CONTACT_NAMES[c],
-                                w.ratio,
                                 w.t,
                                 on
                             ));

@@ -1,0 +1,35 @@
+//! How numbers and ranges read in messages: one form for every crate's errors.
+
+use std::ops::RangeInclusive;
+
+/// A number as a message shows it: plainly between 1e-4 and 1e9 in magnitude, in exponent form
+/// outside (so that 1e300 is not 301 digits and 1e-6 not 0.000001), ±∞ as such.
+pub fn number(x: f64) -> String {
+    if x.is_infinite() {
+        if x > 0.0 { "∞" } else { "−∞" }.to_string()
+    } else if x != 0.0 && !(1e-4..1e9).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// A closed range as a message shows it: `[1e-6, 10]`.
+pub fn closed(r: &RangeInclusive<f64>) -> String {
+    format!("[{}, {}]", number(*r.start()), number(*r.end()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_read_plainly_in_the_middle_and_in_exponent_form_at_the_ends() {
+        assert_eq!(number(10.0), "10");
+        assert_eq!(number(0.25), "0.25");
+        assert_eq!(number(1e-6), "1e-6");
+        assert_eq!(number(-3e12), "-3e12");
+        assert_eq!(number(f64::NEG_INFINITY), "−∞");
+        assert_eq!(closed(&(1e-6..=10.0)), "[1e-6, 10]");
+    }
+}
