@@ -72,6 +72,33 @@ fn polynomial_steering_lands_on_target() {
     }
 }
 
+/// A run longer than its plan rests at the plan's end point: the step that starts a rounding
+/// error of the summed steps before the plan ends, or straddles the end, is not averaged
+/// across the command's jump to 0 (that left paper simulation 1 run for 11 s at
+/// E = 9.9e-3°, φ 3.3e-4 rad past its target: a sixth of the last command for one step).
+#[test]
+fn a_run_longer_than_its_plan_rests_on_the_plans_end_point() {
+    let k = prototype();
+    let form = ChainedForm::new(k);
+    let x0 = Configuration::new(&deg(&[-20.0; 3]), 0.0);
+    let goal = Configuration::new(&deg(&[20.0; 3]), 20.0);
+    // 11 s on the 1 ms grid (the end at 10 s meets the summed steps within rounding), and
+    // 11 s on a 0.7 ms grid (10 s falls inside a step).
+    for dt in [1e-3, 7e-4] {
+        let mut c = PolynomialSteering::new(form, goal, 10.0, None).unwrap();
+        let (m, dur) = run_kinematic(k, x0, &mut c, dt, Some(11.0), &mut Nothing);
+        assert!((dur - 11.0).abs() < 1e-9);
+        let last = m.last.unwrap();
+        let e = error_index_deg(last.theta(), goal.theta());
+        assert!(e < 1e-6, "dt = {dt}: E = {e:e}°");
+        assert!(
+            (last.phi - 20.0).abs() < 1e-9,
+            "dt = {dt}: φ = {}",
+            last.phi
+        );
+    }
+}
+
 #[test]
 fn polynomial_steering_error_at_seven_dimensions_is_pure_integration_error() {
     // At n = 7 even ±5° drives θ₁ to 88° and |u₁| to 270 rad/s (the ill-conditioning Section V

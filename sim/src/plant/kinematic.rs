@@ -26,6 +26,38 @@ impl KinematicPlant {
         Self { k, x: x0, t: 0.0 }
     }
 
+    /// One classical Runge–Kutta step of `h` from (t, x), the command at its start `u0`.
+    fn rk4(
+        &self,
+        t: f64,
+        x: &Configuration,
+        h: f64,
+        u0: Command,
+        ctrl: &dyn Controller,
+    ) -> Result<Configuration, SimError> {
+        let cmd = |tt: f64, y: &Configuration| {
+            ctrl.command(tt, y)
+                .map_err(|source| SimError::Control { t: tt, source })
+        };
+        let m = x.joints();
+        let mut k1 = [0.0; MAX_JOINTS + 1];
+        let mut k2 = k1;
+        let mut k3 = k1;
+        let mut k4 = k1;
+        self.rate(x, u0, &mut k1);
+        let x2 = axpy(x, 0.5 * h, &k1);
+        self.rate(&x2, cmd(t + 0.5 * h, &x2)?, &mut k2);
+        let x3 = axpy(x, 0.5 * h, &k2);
+        self.rate(&x3, cmd(t + 0.5 * h, &x3)?, &mut k3);
+        let x4 = axpy(x, h, &k3);
+        self.rate(&x4, cmd(t + h, &x4)?, &mut k4);
+        let mut d = [0.0; MAX_JOINTS + 1];
+        for i in 0..=m {
+            d[i] = (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) / 6.0;
+        }
+        Ok(axpy(x, h, &d))
+    }
+
     fn rate(&self, x: &Configuration, u: Command, out: &mut [f64; MAX_JOINTS + 1]) {
         let m = x.joints();
         let (th, phi) = out.split_at_mut(m);
@@ -112,28 +144,35 @@ impl Plant for KinematicPlant {
     fn step(&mut self, dt: f64, ctrl: &dyn Controller) -> Result<Command, SimError> {
         let t = self.t;
         let x = self.x;
-        let m = x.joints();
-        let cmd = |tt: f64, y: &Configuration| {
+        // The command jumps at the law's horizon (an open-loop plan ends, the pseudolinear
+        // law's v₁ steps to 0): a stage of RK4 past it would average the two sides, and a run
+        // longer than the plan ended off its end point (E = 1e-2° instead of 1e-10° on paper
+        // simulation 1 run for 11 s: the step that starts a rounding error before the end took
+        // a sixth of the plan's last command). A step that straddles the jump is taken in
+        // two; one that starts at it (within rounding of the summed steps) starts on its far
+        // side.
+        let tol = 1e-6 * dt;
+        let jump = ctrl.horizon().filter(|&e| e > t - tol && e < t + dt - tol);
+        let at = |tt: f64, y: &Configuration| {
             ctrl.command(tt, y)
                 .map_err(|source| SimError::Control { t: tt, source })
         };
-        let mut k1 = [0.0; MAX_JOINTS + 1];
-        let mut k2 = k1;
-        let mut k3 = k1;
-        let mut k4 = k1;
-        let u0 = cmd(t, &x)?;
-        self.rate(&x, u0, &mut k1);
-        let x2 = axpy(&x, 0.5 * dt, &k1);
-        self.rate(&x2, cmd(t + 0.5 * dt, &x2)?, &mut k2);
-        let x3 = axpy(&x, 0.5 * dt, &k2);
-        self.rate(&x3, cmd(t + 0.5 * dt, &x3)?, &mut k3);
-        let x4 = axpy(&x, dt, &k3);
-        self.rate(&x4, cmd(t + dt, &x4)?, &mut k4);
-        let mut d = [0.0; MAX_JOINTS + 1];
-        for i in 0..=m {
-            d[i] = (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) / 6.0;
-        }
-        let next = axpy(&x, dt, &d);
+        let (u0, next) = match jump {
+            Some(e) if e <= t + tol => {
+                let u0 = at(e + tol, &x)?;
+                (u0, self.rk4(t, &x, dt, u0, ctrl)?)
+            }
+            Some(e) => {
+                let u0 = at(t, &x)?;
+                let mid = self.rk4(t, &x, e - t, u0, ctrl)?;
+                let far = at(e + tol, &mid)?;
+                (u0, self.rk4(e, &mid, t + dt - e, far, ctrl)?)
+            }
+            None => {
+                let u0 = at(t, &x)?;
+                (u0, self.rk4(t, &x, dt, u0, ctrl)?)
+            }
+        };
         if !next.is_finite() {
             return Err(SimError::Unstable {
                 body: "the kinematic state".into(),
