@@ -119,10 +119,13 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
         f.write_all(contents)?;
         f.sync_all()?;
     }
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+    std::fs::rename(&tmp, path).map_err(|e| {
+        std::fs::remove_file(&tmp).ok();
+        anyhow::Error::new(e).context(format!("cannot write {}", path.display()))
+    })
 }
 
-/// Turns Ctrl-C into a clean stop: the run loop's next frame ends the run, and the caller
+/// Turns Ctrl-C (SIGINT), SIGTERM and SIGHUP into a clean stop: the run loop's next frame ends the run, and the caller
 /// flushes the trace and the recording before exiting.
 pub struct Interrupt {
     flag: std::sync::Arc<std::sync::atomic::AtomicBool>,
@@ -147,7 +150,7 @@ impl Interrupt {
         Self { flag }
     }
 
-    /// Whether Ctrl-C was pressed.
+    /// Whether the process was asked to stop.
     pub fn fired(&self) -> bool {
         self.flag.load(std::sync::atomic::Ordering::SeqCst)
     }
@@ -156,7 +159,7 @@ impl Interrupt {
 impl Observer for Interrupt {
     fn observe(&mut self, _f: &Frame) -> Result<(), String> {
         if self.fired() {
-            Err("interrupted by Ctrl-C".into())
+            Err("interrupted (Ctrl-C, SIGTERM or SIGHUP)".into())
         } else {
             Ok(())
         }

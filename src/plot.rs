@@ -12,6 +12,27 @@ const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 /// Points kept per series (memory stays bounded on long runs).
 const MAX_POINTS: usize = 4000;
 
+/// Refuses a `--plot` path the figure cannot be written to, before the work that draws it:
+/// not a `.png`, or in a directory that does not exist.
+pub fn check_path(p: &Path) -> Result<()> {
+    let png = p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if !png || p.is_dir() {
+        return Err(anyhow!(
+            "--plot {}: the figure is a PNG; give a path ending in .png",
+            p.display()
+        ));
+    }
+    let dir = p.parent().filter(|d| !d.as_os_str().is_empty());
+    if let Some(d) = dir.filter(|d| !d.is_dir()) {
+        return Err(anyhow!(
+            "--plot {}: the directory {} does not exist",
+            p.display(),
+            d.display()
+        ));
+    }
+    Ok(())
+}
+
 /// Registers the embedded font as plotters' "sans-serif".
 pub fn register_font() {
     static ONCE: Once = Once::new();

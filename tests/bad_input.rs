@@ -170,7 +170,7 @@ fn catalogue() -> Vec<Case> {
             "input_speed_radps = 0.0",
             "input_speed_radps",
             "rig.input_speed_radps",
-            "not 0",
+            "at least 1e-3",
         ),
         (
             "preload_n = 50.0",
@@ -200,6 +200,19 @@ fn catalogue() -> Vec<Case> {
     for (key, bad, needle) in [
         ("backlash_deg", "1e9", "allowed"),
         ("backlash_deg", "-1.0", "allowed"),
+        // Each of these ran to exit 0 with nonsense (a ratio error of −954 %, an allowable
+        // force of inf N, θ₁ = −225°) or blamed another key.
+        ("spring_stiffness_n_per_m", "1e300", "allowed"),
+        ("creep_c11", "1e-300", "allowed"),
+        ("motor_torque_limit_n_m", "1e-300", "allowed"),
+        ("safety_factor", "1e-300", "allowed"),
+        ("encoder_resolution_rad", "10.0", "allowed"),
+        ("encoder_noise_rad", "10.0", "allowed"),
+        ("control_period_s", "1e-300", "allowed"),
+        ("link_mass_kg", "1e300", "allowed"),
+        ("shaft_stiffness_n_m_per_rad", "1e300", "allowed"),
+        ("shaft_damping_n_m_s_per_rad", "1e300", "allowed"),
+        ("trace_interval_s", "1e300", "allowed"),
     ] {
         let src = rig_with(&format!("{key} = {bad}"));
         let line = line_of(&src, &format!("{key} = {bad}"));
@@ -209,6 +222,56 @@ fn catalogue() -> Vec<Case> {
             bytes: src.into_bytes(),
             at: Some((line, field)),
             needle,
+        });
+    }
+    // The rig's own: within a degree of 90° the ideal ratio divides by less than 0.0175; a
+    // speed of 1e-300 rad/s and a run of 1e300 s passed.
+    for (from, to) in [
+        ("alpha_deg = 30.0", "alpha_deg = 89.9999"),
+        ("input_speed_radps = 10.0", "input_speed_radps = 1e-300"),
+        ("duration_s = 0.2", "duration_s = 1e300"),
+    ] {
+        let src = edit(RIG, from, to);
+        let key = to.split(' ').next().unwrap();
+        let field: &'static str = Box::leak(format!("rig.{key}").into_boxed_str());
+        v.push(Case {
+            what: field,
+            at: Some((line_of(&src, to), field)),
+            bytes: src.into_bytes(),
+            needle: "allowed",
+        });
+    }
+    // The laws' gains: a gear constant of 1e300 (θ₁ = NaN), Sørdalen's saturation and period
+    // at 1e-300 (θ₁ = −inf), an LQR weight of 1e300.
+    let sim3 = include_str!("../scenes/builtin/paper/sim3.toml");
+    let sim4 = include_str!("../scenes/builtin/paper/sim4.toml");
+    for (src, from, to, field) in [
+        (SIM1, "k = [0.1,", "k = [1e300,", "manipulator.k[0]"),
+        (
+            sim3,
+            "gamma_max = 10.0",
+            "gamma_max = 1e-300",
+            "controller.sordalen.gamma_max",
+        ),
+        (
+            sim3,
+            "period_s = 6.283185307179586",
+            "period_s = 1e-300",
+            "controller.sordalen.period_s",
+        ),
+        (
+            sim4,
+            "r = 0.1",
+            "r = 1e300",
+            "controller.pseudolinear.lqr.r",
+        ),
+    ] {
+        let src = edit(src, from, to);
+        v.push(Case {
+            what: field,
+            at: Some((line_of(&src, to), field)),
+            bytes: src.into_bytes(),
+            needle: "allowed",
         });
     }
     // A material so soft that the preload's patch is not small against the radii (a = 7.6 mm

@@ -241,12 +241,12 @@ fn missing_description_names_the_top_level_of_the_file() {
 fn a_run_too_long_for_its_output_is_refused_with_the_estimate() {
     let dir = tempfile::tempdir().unwrap();
     let src = include_str!("../scenes/builtin/gear/rig.toml")
-        .replace("duration_s = 0.2", "duration_s = 1e12");
+        .replace("duration_s = 0.2", "duration_s = 1e7");
     let a = run_scene(dir.path(), &src).code(2);
     let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
     assert!(err.contains("field `rig.duration_s`"), "{err}");
     assert!(
-        err.contains("GiB") && err.contains("1.000e15 rows"),
+        err.contains("GiB") && err.contains("1.000e10 rows"),
         "{err}"
     );
     assert!(!dir.path().join("out/trace.csv").exists());
@@ -255,7 +255,12 @@ fn a_run_too_long_for_its_output_is_refused_with_the_estimate() {
 #[test]
 fn negative_gear_constant_is_rejected_with_the_allowed_range() {
     let src = SIM1.replace("k = [0.1, 0.1, 1.0]", "k = [0.1, -0.1, 1.0]");
-    rejects(&src, line_of(&src, "k = ["), "manipulator.k[1]", "(0, ∞)");
+    rejects(
+        &src,
+        line_of(&src, "k = ["),
+        "manipulator.k[1]",
+        "[0.001, 1000]",
+    );
 }
 
 #[test]
@@ -449,4 +454,25 @@ fn a_bad_plot_path_is_refused_before_the_run() {
         assert!(err.contains("--plot") && err.contains(needle), "{err}");
         assert!(!out.join("trace.csv").exists(), "the run started: {err}");
     }
+    // `nhsim plan` and `nhsim contact` refuse the same paths (a directory too), before their
+    // work rather than with the plotting library's error after it.
+    for args in [&["plan", "paper/sim1-limits"][..], &["contact"][..]] {
+        for plot in [dir.path().join("p.txt"), dir.path().to_path_buf()] {
+            let a = nhsim().args(args).arg("--plot").arg(&plot).assert().code(2);
+            let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+            assert!(err.contains("--plot") && err.contains(".png"), "{err}");
+        }
+    }
+}
+
+/// A run that fails leaves no summary from an earlier run in its directory beside its own
+/// trace (the earlier summary claimed a result this run did not have).
+#[test]
+fn a_failed_run_leaves_no_earlier_summary_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    run_scene(dir.path(), SIM1).success();
+    assert!(dir.path().join("out/summary.json").exists());
+    let src = SIM1.replacen("phi_rad = 20.0", "phi_rad = 0.5", 1);
+    run_scene(dir.path(), &src).code(3);
+    assert!(!dir.path().join("out/summary.json").exists());
 }

@@ -161,5 +161,5 @@ fn forces_outside_hertz_and_empty_ranges_are_refused() {
         .stderr(predicate::str::contains("no force above 0 N"));
     contact(&["--safety-factor", "1e300"])
         .code(2)
-        .stderr(predicate::str::contains("(0, 100]"));
+        .stderr(predicate::str::contains("[0.1, 100]"));
 }

@@ -243,6 +243,27 @@ fn results_are_identical_whatever_the_jobs_and_shards() {
         .assert()
         .code(2)
         .stderr(predicates::str::contains("holds a different study"));
+    // A corrupt record is named as such, not counted as a missing shard.
+    let case = std::fs::read_dir(d("one").join("cases"))
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path()
+        .join("case.json");
+    std::fs::write(&case, "{ not json").unwrap();
+    let a = nhsim()
+        .arg("sweep-merge")
+        .arg(d("one"))
+        .args(["--no-plot", "--out"])
+        .arg(d("c"))
+        .assert()
+        .code(2);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(
+        err.contains("case.json") && err.contains("is not this study's record"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -347,6 +368,11 @@ fn bad_set_is_refused_before_any_case_runs() {
     refused(
         &["gear/rig", "--set", "dynamic.preload_n=10:50:0"],
         &["STEP > 0"],
+    );
+    // A step of 1e-300 gives 4e301 values: the count wrapped and was reported as "no values".
+    refused(
+        &["gear/rig", "--set", "dynamic.preload_n=10:50:1e-300"],
+        &["e301 values", "at most 100000"],
     );
     refused(
         &["gear/rig", "--set", "dynamic.flat_rim=1"],

@@ -7,7 +7,10 @@ use thiserror::Error;
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum MaterialError {
     /// A value outside its physical range.
-    #[error("material `{material}`: {field} = {value} is outside the allowed range {allowed}")]
+    #[error(
+        "material `{material}`: {field} = {} is outside the allowed range {allowed}",
+        crate::text::number(*.value)
+    )]
     Range {
         /// Material name.
         material: String,

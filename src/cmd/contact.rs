@@ -127,6 +127,9 @@ pub fn load_material(arg: &str) -> Result<Material, Failure> {
 
 /// Runs the analysis and prints it.
 pub fn main(a: ContactArgs) -> Result<(), Failure> {
+    if let Some(p) = &a.plot {
+        plot::check_path(p).map_err(Failure::Input)?;
+    }
     // Radii and friction as a scene takes them.
     let pos = |name: &str, v: f64| {
         if v.is_finite() && RADIUS_RANGE_M.contains(&v) {
@@ -175,10 +178,14 @@ pub fn main(a: ContactArgs) -> Result<(), Failure> {
             ),
         ));
     }
-    if !(a.safety_factor.is_finite() && a.safety_factor > 0.0 && a.safety_factor <= 100.0) {
+    // The allowable force goes as 1/S³: below 0.1 it leaves any real contact.
+    if !(a.safety_factor.is_finite() && a.safety_factor >= 0.1 && a.safety_factor <= 100.0) {
         return Err(bad(
             "safety-factor",
-            format!("{} is outside the allowed range (0, 100]", a.safety_factor),
+            format!(
+                "{} is outside the allowed range [0.1, 100]",
+                number(a.safety_factor)
+            ),
         ));
     }
     let forces = parse_forces(&a.force)?;

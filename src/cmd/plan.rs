@@ -11,6 +11,9 @@ use nhsim_scenes::{PlanAssessment, RunError};
 /// Assesses the scene's plan, prints the report (or JSON), draws margin(t) if asked.
 pub fn main(a: PlanArgs) -> Result<(), Failure> {
     let scene = load_scene(&a.scene)?;
+    if let Some(p) = &a.plot {
+        crate::plot::check_path(p).map_err(Failure::Input)?;
+    }
     let pa = scene.assess_plan().map_err(|e| match e {
         RunError::Input(m) => Failure::Input(anyhow!(m)),
         RunError::Sim(m) => Failure::Sim(anyhow!(m)),

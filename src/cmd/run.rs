@@ -7,6 +7,7 @@ use crate::output::{write_atomic, TraceWriter};
 use crate::plot::PlotRecorder;
 use crate::Failure;
 use anyhow::{anyhow, Context};
+use nhsim_contact::text::number;
 use nhsim_scenes::schema::PlantKind;
 use nhsim_sim::run::metrics::RunSummary;
 use nhsim_sim::run::Observer;
@@ -35,6 +36,21 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
     std::fs::create_dir_all(&out)
         .with_context(|| format!("cannot create output directory {}", out.display()))
         .map_err(io)?;
+    // A summary from an earlier run in the same directory would stand beside this run's trace
+    // if this one fails: it goes now, and this run's is written only when it succeeds.
+    let summary_path = out.join("summary.json");
+    match std::fs::symlink_metadata(&summary_path) {
+        Ok(m) if m.is_dir() => {
+            return Err(Failure::Input(anyhow!(
+                "{} is a directory: the run's summary cannot be written there",
+                summary_path.display()
+            )))
+        }
+        Ok(_) => std::fs::remove_file(&summary_path)
+            .with_context(|| format!("cannot replace {}", summary_path.display()))
+            .map_err(io)?,
+        Err(_) => {}
+    }
     let sink = match (&a.rrd, &a.connect, a.spawn) {
         (Some(p), None, false) => Some(Sink::File(p.clone())),
         (None, Some(u), false) => Some(Sink::Connect((!u.is_empty()).then(|| u.clone()))),
@@ -49,26 +65,12 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
     if !(a.log_rate.is_finite() && a.log_rate > 0.0) {
         return Err(Failure::Input(anyhow!(
             "--log-rate: {} must be > 0 (allowed (0, ∞)) [Hz]",
-            a.log_rate
+            number(a.log_rate)
         )));
     }
     // The plot is drawn after the run: a path it cannot be written to is refused before it.
     if let Some(p) = &a.plot {
-        let png = p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
-        if !png {
-            return Err(Failure::Input(anyhow!(
-                "--plot {}: the figure is a PNG; give a path ending in .png",
-                p.display()
-            )));
-        }
-        let dir = p.parent().filter(|d| !d.as_os_str().is_empty());
-        if let Some(d) = dir.filter(|d| !d.is_dir()) {
-            return Err(Failure::Input(anyhow!(
-                "--plot {}: the directory {} does not exist",
-                p.display(),
-                d.display()
-            )));
-        }
+        crate::plot::check_path(p).map_err(Failure::Input)?;
     }
     crate::budget::check(
         &scene,
@@ -128,7 +130,7 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
     let summary = result?;
     flushed.map_err(Failure::Sim)?;
     let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
-    write_atomic(&out.join("summary.json"), json.as_bytes()).map_err(Failure::Sim)?;
+    write_atomic(&summary_path, json.as_bytes()).map_err(Failure::Sim)?;
     if let Some(p) = &a.plot {
         let title = format!(
             "{} — {} on the {} plant",
@@ -192,8 +194,12 @@ fn list(v: &[f64]) -> String {
 /// The short human summary.
 pub fn print_human(s: &RunSummary) {
     println!(
-        "scene     {} ({} law, {} plant, {} joints)",
-        s.scene, s.controller, s.plant, s.joints
+        "scene     {} ({} law, {} plant, {} joint{})",
+        s.scene,
+        s.controller,
+        s.plant,
+        s.joints,
+        if s.joints == 1 { "" } else { "s" }
     );
     println!(
         "ran       {:.4} s simulated in {} steps of {} s ({:.3} s wall)",
@@ -327,10 +333,10 @@ fn log_rate_text(asked_hz: f64, step_s: f64) -> String {
     if asked_hz * step_s > 1.0 {
         format!(
             "one per step at {} Hz (--log-rate {} Hz is above the step rate)",
-            1.0 / step_s,
-            asked_hz
+            number(1.0 / step_s),
+            number(asked_hz)
         )
     } else {
-        format!("at {asked_hz} Hz")
+        format!("at {} Hz", number(asked_hz))
     }
 }

@@ -102,12 +102,15 @@ impl Axis {
             if step <= 0.0 || hi < lo {
                 return Err(bad(format!("`{spec}`: needs STEP > 0 and TO ≥ FROM")));
             }
-            let n = ((hi - lo) / step + 1e-9).floor() as usize + 1;
-            if n > MAX_CASES {
+            // Counted in f64 first: a step of 1e-300 gives 4e301 values, which wraps a usize.
+            let count = ((hi - lo) / step + 1e-9).floor() + 1.0;
+            if count.is_nan() || count > MAX_CASES as f64 {
                 return Err(bad(format!(
-                    "`{spec}` gives {n} values; at most {MAX_CASES}"
+                    "`{spec}` gives {} values; at most {MAX_CASES}",
+                    nhsim_contact::text::number(count)
                 )));
             }
+            let n = count as usize;
             (0..n)
                 .map(|i| Value::Number(tidy(lo + i as f64 * step)))
                 .collect()

@@ -7,6 +7,7 @@ use crate::scene::ArmSetup;
 use crate::schema::{
     ControllerSpec, ManipulatorSpec, ScalingMode, TargetSpec, TimeDilationSpec, DEFAULT_MARGIN,
 };
+use nhsim_contact::geometry::RADIUS_RANGE_M;
 use nhsim_sim::control::polynomial::PolynomialPlan;
 use nhsim_sim::model::chained::ChainedForm;
 use nhsim_sim::model::kinematics::{GearConstants, GearTrain};
@@ -48,14 +49,16 @@ pub(crate) fn arm(
                 return Err(v.err(
                     "manipulator.k",
                     format!(
-                        "{} values means {} joints; allowed {joints_allowed}",
+                        "{} value{} means as many joints; allowed {joints_allowed}",
                         k.len(),
-                        k.len()
+                        if k.len() == 1 { "" } else { "s" }
                     ),
                 ));
             }
             for (i, &x) in k.iter().enumerate() {
-                v.positive(&format!("manipulator.k[{i}]"), x)?;
+                // The prototype's are 0.1 and 1; outside [1e-3, 1e3] the chained form's
+                // coordinates span more than f64 resolves along a plan.
+                v.range(&format!("manipulator.k[{i}]"), x, 1e-3, 1e3, true)?;
             }
             (GearConstants::new(k).expect("validated"), None)
         }
@@ -75,8 +78,14 @@ pub(crate) fn arm(
                 ("eta2", &g.eta2, j - 1),
             ] {
                 v.list(&format!("{p}.{f}"), vals, len, "see (11)")?;
+                // Radii as a scene's wheels take them; the ratios η as the gear constants.
+                let (lo, hi) = if f.starts_with('r') {
+                    RADIUS_RANGE_M.into_inner()
+                } else {
+                    (1e-3, 1e3)
+                };
                 for (i, &x) in vals.iter().enumerate() {
-                    v.positive(&format!("{p}.{f}[{i}]"), x)?;
+                    v.range(&format!("{p}.{f}[{i}]"), x, lo, hi, true)?;
                 }
             }
             let train = GearTrain {
@@ -165,7 +174,7 @@ pub(crate) fn arm(
                     (ScalingMode::Limits, Some(_), _) => {
                         return Err(v.err(
                             &format!("{g}.u1_max_radps"),
-                            "not used by mode = \"limits\": the motors' speed limits come from [dynamic.motors]; give `margin` in (0, 1]",
+                            "not used by mode = \"limits\": the motors' speed limits come from [dynamic] (motor_speed_limit_radps); give `margin` in (0, 1]",
                         ))
                     }
                     (ScalingMode::Limits, None, m) => {
@@ -188,12 +197,24 @@ pub(crate) fn arm(
             // The law's period T of (42): seconds; a period of 1e300 s made the first
             // command infinite.
             v.range(&format!("{f}.period_s"), p.period_s, 0.0, 1e4, false)?;
-            v.list(&format!("{f}.lambda"), &p.lambda, n - 1, "λ₂…λₙ")?;
-            for (i, &x) in p.lambda.iter().enumerate() {
-                v.positive(&format!("{f}.lambda[{i}]"), x)?;
+            // A sampled law: its period spans at least ten steps.
+            if p.period_s < 10.0 * dt_s {
+                return Err(v.err(
+                    &format!("{f}.period_s"),
+                    format!(
+                        "{} s is shorter than ten time steps (simulation.dt_s = {dt_s} s): the law is sampled once a period (allowed [{}, 1e4) s)",
+                        super::number(p.period_s),
+                        super::number(10.0 * dt_s)
+                    ),
+                ));
             }
-            v.positive(&format!("{f}.kappa"), p.kappa)?;
-            v.positive(&format!("{f}.gamma_max"), p.gamma_max)?;
+            v.list(&format!("{f}.lambda"), &p.lambda, n - 1, "λ₂…λₙ")?;
+            // Gains of (41)–(42) (the paper's: λ 0.5, κ 1.5, K 10 rad/s) within six decades.
+            for (i, &x) in p.lambda.iter().enumerate() {
+                v.range(&format!("{f}.lambda[{i}]"), x, 1e-3, 1e3, true)?;
+            }
+            v.range(&format!("{f}.kappa"), p.kappa, 1e-3, 1e3, true)?;
+            v.range(&format!("{f}.gamma_max"), p.gamma_max, 1e-3, 1e3, true)?;
             if let Some(d) = &p.time_dilation {
                 dilation(v, f, d)?;
             }
@@ -235,9 +256,11 @@ pub(crate) fn arm(
                         "diagonal of Q",
                     )?;
                     for (i, &x) in l.q_diag.iter().enumerate() {
-                        v.range(&format!("{f}.lqr.q_diag[{i}]"), x, 0.0, 1e12, true)?;
+                        v.range(&format!("{f}.lqr.q_diag[{i}]"), x, 0.0, 1e6, true)?;
                     }
-                    v.positive(&format!("{f}.lqr.r"), l.r)?;
+                    // Q and R within six decades of each other (the paper's: 1 and 0.1); past
+                    // them the Riccati solution loses its positive definiteness to rounding.
+                    v.range(&format!("{f}.lqr.r"), l.r, 1e-6, 1e6, true)?;
                 }
             }
         }

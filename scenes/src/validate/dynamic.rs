@@ -28,10 +28,10 @@ pub(crate) fn dynamic(
         v.positive(&f(k), x)?;
         Ok(x)
     };
-    let nonneg = |k: &str, x: Option<f64>, default: f64| -> Result<f64, SceneError> {
+    // A closed physical range.
+    let within = |k: &str, x: Option<f64>, default: f64, lo: f64, hi: f64| {
         let x = x.unwrap_or(default);
-        v.range(&f(k), x, 0.0, f64::INFINITY, true)?;
-        Ok(x)
+        v.range(&f(k), x, lo, hi, true).map(|_| x)
     };
     // A count written as a number: a whole number in 1..=hi.
     let whole = |k: &str, x: Option<f64>, default: usize, hi: usize| -> Result<usize, SceneError> {
@@ -81,7 +81,9 @@ pub(crate) fn dynamic(
         Some(crate::schema::IntegratorSpec::Exact) => Integrator::Exact,
         Some(crate::schema::IntegratorSpec::Implicit) | None => Integrator::Implicit,
     };
-    p.control_period_s = pos("control_period_s", d.control_period_s, 1e-3)?;
+    // The encoders' and the law's sampling period: from 1 µs to 0.1 s (a slower loop does not
+    // steer a gear whose modes ring at tens of Hz).
+    p.control_period_s = within("control_period_s", d.control_period_s, 1e-3, 1e-6, 0.1)?;
     p.newton_tolerance = d.newton_tolerance.unwrap_or(p.newton_tolerance);
     v.range(&f("newton_tolerance"), p.newton_tolerance, 1e-9, 0.1, true)?;
     p.slip_substeps = whole("slip_substeps", d.slip_substeps, p.slip_substeps, 64)?;
@@ -103,7 +105,8 @@ pub(crate) fn dynamic(
         p.control_period_s,
         true,
     )?;
-    let trace = nonneg("trace_interval_s", d.trace_interval_s, 1e-3)?;
+    // 0: a row every step; up to 1000 s between rows.
+    let trace = within("trace_interval_s", d.trace_interval_s, 1e-3, 0.0, 1e3)?;
     p.gravity_mps2 = d.gravity_mps2.unwrap_or(9.81);
     v.range(&f("gravity_mps2"), p.gravity_mps2, -100.0, 100.0, true)?;
     let g = &mut p.gear;
@@ -146,7 +149,17 @@ pub(crate) fn dynamic(
     // The width sets the wheel's mass and inertia; narrower than 0.1 mm a wheel is thinner
     // than the Hertz patch it carries and too light for any time step.
     v.range(&f("wheel_width_m"), g.wheel_width_m, 1e-4, 1.0, true)?;
-    g.spring_stiffness_n_per_m = pos("spring_stiffness_n_per_m", d.spring_stiffness_n_per_m, 1e5)?;
+    // A cantilever from 0.1 N/mm to 10 N/µm. The preload is the spring's force before the
+    // contacts' elastic approach, which a stiff spring gives back: at 1e7 N/m (a quarter of the
+    // Hertz contact's 4e7 N/m at 50 N) the rig's contacts carry 33 N of a 50 N preload; far
+    // stiffer (1e9) the spring, not the contact, is the stiff member and the gear runs wild.
+    g.spring_stiffness_n_per_m = within(
+        "spring_stiffness_n_per_m",
+        d.spring_stiffness_n_per_m,
+        1e5,
+        1e2,
+        1e7,
+    )?;
     g.preload = match (d.preload_n, d.spacer_mm) {
         (Some(_), Some(_)) => {
             return Err(v.err(&f("spacer_mm"), "give either preload_n or spacer_mm"))
@@ -169,46 +182,77 @@ pub(crate) fn dynamic(
     .into_iter()
     .enumerate()
     {
+        // Kalker's table runs from 0.33 to 18 over its shapes and Poisson ratios.
         if let Some(c) = x {
-            v.range(&f(k), c, 0.0, 100.0, false)?;
+            v.range(&f(k), c, 0.1, 100.0, true)?;
         }
         p.contact.creep_override[i] = x;
     }
-    p.shaft.stiffness_n_m_per_rad = pos(
+    // Shafts from a soft coupling (1 mN·m/rad) to a solid steel shaft (1e5 N·m/rad), damped
+    // up to 10 N·m·s/rad.
+    p.shaft.stiffness_n_m_per_rad = within(
         "shaft_stiffness_n_m_per_rad",
         d.shaft_stiffness_n_m_per_rad,
         20.0,
+        1e-3,
+        1e5,
     )?;
-    p.shaft.damping_n_m_s_per_rad = nonneg(
+    p.shaft.damping_n_m_s_per_rad = within(
         "shaft_damping_n_m_s_per_rad",
         d.shaft_damping_n_m_s_per_rad,
         2e-3,
+        0.0,
+        10.0,
     )?;
     // A gear train's backlash is arcminutes; past 10° the shaft's dead zone, not the gear,
     // would decide where the next joint is.
     let backlash = d.backlash_deg.unwrap_or(0.0);
     v.range(&f("backlash_deg"), backlash, 0.0, 10.0, true)?;
     p.shaft.backlash_rad = backlash.to_radians();
-    let length = pos("link_length_m", d.link_length_m, 0.12)?;
-    let mass = pos("link_mass_kg", d.link_mass_kg, 0.3)?;
+    // Links of an arm that a 2 N·m motor could swing: 1 mm to 10 m, 0.1 g to 1000 kg.
+    let length = within("link_length_m", d.link_length_m, 0.12, 1e-3, 10.0)?;
+    let mass = within("link_mass_kg", d.link_mass_kg, 0.3, 1e-4, 1e3)?;
     let link = LinkParams {
         length_m: length,
         mass_kg: mass,
         inertia_kg_m2: mass * length * length / 12.0,
     };
     p.links = vec![link; k_gears.len()];
-    let torque = pos("motor_torque_limit_n_m", d.motor_torque_limit_n_m, 2.0)?;
-    let speed = pos("motor_speed_limit_radps", d.motor_speed_limit_radps, 10.0)?;
+    // Motors from 1 mN·m (a motor weaker than that cannot hold the input wheel against its
+    // own contacts) to 1 kN·m, and from 0.01 to 1e4 rad/s.
+    let torque = within(
+        "motor_torque_limit_n_m",
+        d.motor_torque_limit_n_m,
+        2.0,
+        1e-3,
+        1e3,
+    )?;
+    let speed = within(
+        "motor_speed_limit_radps",
+        d.motor_speed_limit_radps,
+        10.0,
+        1e-2,
+        1e4,
+    )?;
     for m in [&mut p.joint_motor, &mut p.wheel_motor] {
         m.torque_limit_n_m = torque;
         m.speed_limit_radps = speed;
     }
-    p.encoders.resolution_rad = nonneg("encoder_resolution_rad", d.encoder_resolution_rad, 0.0)?;
-    p.encoders.noise_rad = nonneg("encoder_noise_rad", d.encoder_noise_rad, 0.0)?;
-    p.safety_factor = pos("safety_factor", d.safety_factor, 1.0)?;
+    // An encoder coarser or noisier than 0.01 rad (0.57°) reads a 10° motion as a staircase.
+    p.encoders.resolution_rad = within(
+        "encoder_resolution_rad",
+        d.encoder_resolution_rad,
+        0.0,
+        0.0,
+        0.01,
+    )?;
+    p.encoders.noise_rad = within("encoder_noise_rad", d.encoder_noise_rad, 0.0, 0.0, 0.01)?;
+    // As `nhsim contact` takes it; the allowable force goes as 1/S³.
+    p.safety_factor = within("safety_factor", d.safety_factor, 1.0, 0.1, 100.0)?;
     if let Some(r) = rig {
-        // At ±90° the ideal ratio cos α is 0: the ratio error is not defined.
-        v.range("rig.alpha_deg", r.alpha_deg, -90.0, 90.0, false)?;
+        // At ±90° the ideal ratio cos α is 0 and the ratio error is not defined; within a
+        // degree of it, it divides by less than 0.0175.
+        v.range("rig.alpha_deg", r.alpha_deg, -89.0, 89.0, true)?;
         v.range(
             "rig.input_speed_radps",
             r.input_speed_radps,
@@ -216,15 +260,19 @@ pub(crate) fn dynamic(
             1e3,
             true,
         )?;
-        if r.input_speed_radps == 0.0 {
+        if r.input_speed_radps.abs() < 1e-3 {
             return Err(v.err(
                 "rig.input_speed_radps",
-                "must not be 0: the ratio ω_OW/ρ is measured against it (allowed: [−1000, 1000] rad/s, not 0)",
+                format!(
+                    "{} rad/s: the ratio ω_OW/ρ is measured against it, so |ρ| must be at least 1e-3 rad/s (allowed: 1e-3 ≤ |ρ| ≤ 1000 rad/s)",
+                    super::number(r.input_speed_radps)
+                ),
             ));
         }
         v.range("rig.load_torque_n_m", r.load_torque_n_m, 0.0, 1e3, true)?;
         v.range("rig.ramp_s", r.ramp_s, 0.0, 1e3, true)?;
-        v.positive("rig.duration_s", r.duration_s)?;
+        // Up to 1e7 s (116 days), as a plan's duration.
+        v.positive_at_most("rig.duration_s", r.duration_s, 1e7)?;
         if r.input_speed_radps.abs() > speed {
             return Err(v.err(
                 "rig.input_speed_radps",

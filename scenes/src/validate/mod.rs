@@ -115,6 +115,21 @@ impl<'a> Validator<'a> {
         self.range(field, v, 0.0, f64::INFINITY, false)
     }
 
+    /// v finite in (0, hi].
+    pub(crate) fn positive_at_most(&self, field: &str, v: f64, hi: f64) -> Result<(), SceneError> {
+        if v.is_finite() && v > 0.0 && v <= hi {
+            return Ok(());
+        }
+        Err(self.err(
+            field,
+            format!(
+                "{} is outside the allowed range (0, {}]",
+                number(v),
+                number(hi)
+            ),
+        ))
+    }
+
     pub(crate) fn list(
         &self,
         field: &str,

@@ -2,7 +2,7 @@
 //! table as an unsharded run.
 
 use super::results::write_results;
-use super::{finished, input, read_json, refuse_another_study, write_json};
+use super::{finished, input, read_json, record_path, refuse_another_study, write_json};
 use crate::cli::SweepMergeArgs;
 use crate::Failure;
 use anyhow::Context;
@@ -49,6 +49,21 @@ pub fn merge(a: SweepMergeArgs) -> Result<(), Failure> {
                 }
                 records[i] = Some(r);
                 sources[i] = Some(d.clone());
+            } else {
+                // A record that is there but unreadable, or another case's, is not a missing
+                // shard: name it.
+                let p = record_path(d, plan, i);
+                if p.exists() {
+                    let why = match read_json::<CaseRecord>(&p) {
+                        Err(e) => format!("{e:#}"),
+                        Ok(_) => "it records another case (index or values differ)".into(),
+                    };
+                    return Err(input(format!(
+                        "{} is not this study's record of case {}: {why}",
+                        p.display(),
+                        plan.case_id(i)
+                    )));
+                }
             }
         }
     }

@@ -67,12 +67,15 @@ pub(super) fn refuse_another_study(dir: &Path, m: &Manifest) -> Result<(), Failu
 }
 
 /// The finished record of case `index` in `dir`, if there is one for this plan.
-pub(super) fn finished(dir: &Path, plan: &Plan, index: usize) -> Option<CaseRecord> {
-    let p = dir
-        .join("cases")
+/// Where case `index` of `plan` keeps its record under study directory `dir`.
+pub(super) fn record_path(dir: &Path, plan: &Plan, index: usize) -> std::path::PathBuf {
+    dir.join("cases")
         .join(plan.case_id(index))
-        .join("case.json");
-    let r: CaseRecord = read_json(&p).ok()?;
+        .join("case.json")
+}
+
+pub(super) fn finished(dir: &Path, plan: &Plan, index: usize) -> Option<CaseRecord> {
+    let r: CaseRecord = read_json(&record_path(dir, plan, index)).ok()?;
     (r.index == index && r.values == plan.values(index)).then_some(r)
 }
 
