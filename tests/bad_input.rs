@@ -312,6 +312,17 @@ fn catalogue() -> Vec<Case> {
         bytes: src.into_bytes(),
         needle: "ratio_error",
     });
+    // A check that cannot fail: a rig's error index is 0 whatever its gear does.
+    let src = format!("{RIG}\"error_index_deg\" = {{ value = 0.0, tol = 1e-3 }}\n");
+    v.push(Case {
+        what: "an [expect] on a rig's error index",
+        at: Some((
+            line_of(&src, "\"error_index_deg\""),
+            "expect.error_index_deg",
+        )),
+        bytes: src.into_bytes(),
+        needle: "not measured",
+    });
     let src = edit(SIM1, "duration_s = 10.0", "duration_s = 1e-6");
     v.push(Case {
         what: "a plan shorter than one step",

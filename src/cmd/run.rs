@@ -227,19 +227,28 @@ pub fn print_human(s: &RunSummary) {
             100.0 * d.margin
         );
     }
-    println!(
-        "final θ   {} deg   (target {})",
-        list(&s.final_theta_deg),
-        list(&s.target_theta_deg)
-    );
-    println!(
-        "final φ   {:.6} rad (target {:.6})",
-        s.final_phi_rad, s.target_phi_rad
-    );
-    println!(
-        "E         {:.6e} deg  (Σ|θf − θd|, eq. 38)",
-        s.error_index_deg
-    );
+    // A rig holds α and turns its input wheel: it has no target and no error index.
+    let rig = s.dynamic.as_ref().is_some_and(|d| d.rig.is_some());
+    if rig {
+        println!(
+            "final φ   {:.6} rad (the input wheel's angle)",
+            s.final_phi_rad
+        );
+    } else {
+        println!(
+            "final θ   {} deg   (target {})",
+            list(&s.final_theta_deg),
+            list(&s.target_theta_deg)
+        );
+        println!(
+            "final φ   {:.6} rad (target {:.6})",
+            s.final_phi_rad, s.target_phi_rad
+        );
+        println!(
+            "E         {:.6e} deg  (Σ|θf − θd|, eq. 38)",
+            s.error_index_deg
+        );
+    }
     println!(
         "inputs    max |u1| = {:.4} rad/s, max |u2| = {:.4} rad/s; max |θ| = {} deg",
         s.max_abs_u1,

@@ -8,8 +8,21 @@ use nhsim_sim::run::metrics::RunSummary;
 use std::collections::BTreeMap;
 
 /// The checks of an `[expect]` table.
+/// What a rig's summary holds but does not measure: it holds α and has no target, so these
+/// read 0 (or the held α) whatever the gear does, and a check on them could not fail.
+const NOT_MEASURED_ON_A_RIG: &[&str] = &[
+    "error_index_deg",
+    "final_theta_deg",
+    "target_theta_deg",
+    "final_phi_rad",
+    "max_abs_u1",
+    "max_abs_theta_deg",
+];
+
+/// The checks of an `[expect]` table (`rig`: the scene is a test rig).
 pub(crate) fn expectations(
     raw: &BTreeMap<String, ExpectSpec>,
+    rig: bool,
     v: &Validator,
 ) -> Result<Vec<Expectation>, SceneError> {
     let mut expect = Vec::new();
@@ -33,6 +46,13 @@ pub(crate) fn expectations(
             ));
         }
         crate::metric::check_path(metric).map_err(|why| v.err_key("expect", metric, why))?;
+        if rig && NOT_MEASURED_ON_A_RIG.contains(&base) {
+            return Err(v.err_key(
+                "expect",
+                metric,
+                format!("a rig holds α and has no target: `{base}` is not measured on it (check `dynamic.rig.ratio_error`, the contacts or the motors)"),
+            ));
+        }
         let check = match (e.value, e.tol, e.max, e.min) {
             (Some(value), Some(tol), None, None) => {
                 v.range(

@@ -249,7 +249,7 @@ pub(crate) fn scene(
         (true, _) => PlantKind::Dynamic,
         (false, p) => p.unwrap_or_default(),
     };
-    let expect = expect::expectations(&raw.expect, v)?;
+    let expect = expect::expectations(&raw.expect, raw.rig.is_some(), v)?;
     // What a law's build can still refuse is its table's: the time scaling's when a plan is
     // timed to limits, else the law's own.
     let controller_site = match &raw.controller {
