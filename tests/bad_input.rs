@@ -145,6 +145,21 @@ fn catalogue() -> Vec<Case> {
         ("wheel_width_m", "1e-9"),
         ("ball_radius_m", "1e-9"),
         ("dt_s", "1e-300"),
+        // Each of these ran to exit 0 with nonsense (a ratio error of −954 %, an allowable
+        // force of inf N, θ₁ = −225°) or blamed another key.
+        ("backlash_deg", "1e9"),
+        ("backlash_deg", "-1.0"),
+        ("spring_stiffness_n_per_m", "1e300"),
+        ("creep_c11", "1e-300"),
+        ("motor_torque_limit_n_m", "1e-300"),
+        ("safety_factor", "1e-300"),
+        ("encoder_resolution_rad", "10.0"),
+        ("encoder_noise_rad", "10.0"),
+        ("control_period_s", "1e-300"),
+        ("link_mass_kg", "1e300"),
+        ("shaft_stiffness_n_m_per_rad", "1e300"),
+        ("shaft_damping_n_m_s_per_rad", "1e300"),
+        ("trace_interval_s", "1e300"),
     ] {
         let src = rig_with(&format!("{key} = {bad}"));
         let line = line_of(&src, &format!("{key} = {bad}"));
@@ -186,6 +201,29 @@ fn catalogue() -> Vec<Case> {
             "simulation.duration_s",
             "rig.duration_s",
         ),
+        // Within a degree of 90° the ideal ratio divides by less than 0.0175; a speed of
+        // 1e-300 rad/s and a run of 1e300 s passed.
+        (
+            "alpha_deg = 30.0",
+            "alpha_deg = 89.9999",
+            "alpha_deg",
+            "rig.alpha_deg",
+            "allowed",
+        ),
+        (
+            "input_speed_radps = 10.0",
+            "input_speed_radps = 1e-300",
+            "input_speed_radps",
+            "rig.input_speed_radps",
+            "allowed",
+        ),
+        (
+            "duration_s = 0.2",
+            "duration_s = 1e300",
+            "duration_s",
+            "rig.duration_s",
+            "allowed",
+        ),
     ] {
         let src = edit(RIG, from, to);
         let line = line_of(&src, at);
@@ -194,51 +232,6 @@ fn catalogue() -> Vec<Case> {
             bytes: src.into_bytes(),
             at: Some((line, field)),
             needle,
-        });
-    }
-    // Found by adversarial passes over the CLI: each ran (or stopped late) with nonsense.
-    for (key, bad, needle) in [
-        ("backlash_deg", "1e9", "allowed"),
-        ("backlash_deg", "-1.0", "allowed"),
-        // Each of these ran to exit 0 with nonsense (a ratio error of −954 %, an allowable
-        // force of inf N, θ₁ = −225°) or blamed another key.
-        ("spring_stiffness_n_per_m", "1e300", "allowed"),
-        ("creep_c11", "1e-300", "allowed"),
-        ("motor_torque_limit_n_m", "1e-300", "allowed"),
-        ("safety_factor", "1e-300", "allowed"),
-        ("encoder_resolution_rad", "10.0", "allowed"),
-        ("encoder_noise_rad", "10.0", "allowed"),
-        ("control_period_s", "1e-300", "allowed"),
-        ("link_mass_kg", "1e300", "allowed"),
-        ("shaft_stiffness_n_m_per_rad", "1e300", "allowed"),
-        ("shaft_damping_n_m_s_per_rad", "1e300", "allowed"),
-        ("trace_interval_s", "1e300", "allowed"),
-    ] {
-        let src = rig_with(&format!("{key} = {bad}"));
-        let line = line_of(&src, &format!("{key} = {bad}"));
-        let field: &'static str = Box::leak(format!("dynamic.{key}").into_boxed_str());
-        v.push(Case {
-            what: field,
-            bytes: src.into_bytes(),
-            at: Some((line, field)),
-            needle,
-        });
-    }
-    // The rig's own: within a degree of 90° the ideal ratio divides by less than 0.0175; a
-    // speed of 1e-300 rad/s and a run of 1e300 s passed.
-    for (from, to) in [
-        ("alpha_deg = 30.0", "alpha_deg = 89.9999"),
-        ("input_speed_radps = 10.0", "input_speed_radps = 1e-300"),
-        ("duration_s = 0.2", "duration_s = 1e300"),
-    ] {
-        let src = edit(RIG, from, to);
-        let key = to.split(' ').next().unwrap();
-        let field: &'static str = Box::leak(format!("rig.{key}").into_boxed_str());
-        v.push(Case {
-            what: field,
-            at: Some((line_of(&src, to), field)),
-            bytes: src.into_bytes(),
-            needle: "allowed",
         });
     }
     // The laws' gains: a gear constant of 1e300 (θ₁ = NaN), Sørdalen's saturation and period
@@ -274,55 +267,64 @@ fn catalogue() -> Vec<Case> {
             needle: "allowed",
         });
     }
-    // A material so soft that the preload's patch is not small against the radii (a = 7.6 mm
-    // on a 10 mm wheel at E = 1 MPa): Hertz's theory describes no such contact.
-    let soft = format!(
-        "{}\n[material]\nname = \"rubbery\"\nyoungs_modulus_pa = 1e6\npoisson_ratio = 0.3\ndensity_kg_m3 = 7830.0\nshear_strength_pa = 7e8\n",
-        edit(RIG, "preload_n = 50.0", "preload_n = 50.0\nallow_overload = true")
-    );
-    v.push(Case {
-        what: "a preload's patch outside Hertz's small-patch range",
-        at: Some((line_of(&soft, "preload_n"), "dynamic.preload_n")),
-        bytes: soft.into_bytes(),
-        needle: "small-patch",
-    });
-    let blank = format!(
-        "{RIG}\n[material]\nname = \" \"\nyoungs_modulus_pa = 2.08e11\npoisson_ratio = 0.3\ndensity_kg_m3 = 7830.0\nshear_strength_pa = 7e8\n"
-    );
-    v.push(Case {
-        what: "a blank material name",
-        at: Some((line_of(&blank, "name = \" \""), "material.name")),
-        bytes: blank.into_bytes(),
-        needle: "visible character",
-    });
-    // A polynomial plan over almost no travel of φ presses joint 2 against the chart's edge
-    // (89.99999999°): its inputs are astronomically large (the run stopped in its first step).
-    let src = edit(SIM1, "phi_rad = 20.0", "phi_rad = 1e-9");
-    v.push(Case {
-        what: "a polynomial path at the chained form's singularity",
-        at: Some((line_of(&src, "phi_rad = 1e-9"), "target.phi_rad")),
-        bytes: src.into_bytes(),
-        needle: "singularity",
-    });
-    // An [expect] path whose first part is a metric and whose tail is a typo.
-    let src = format!("{RIG}\"dynamic.rig.ratio_eror\" = {{ value = 0.0, tol = 1e-3 }}\n");
-    v.push(Case {
-        what: "an [expect] path with a typo past its first part",
-        at: Some((line_of(&src, "ratio_eror"), "expect.dynamic.rig.ratio_eror")),
-        bytes: src.into_bytes(),
-        needle: "ratio_error",
-    });
-    // A check that cannot fail: a rig's error index is 0 whatever its gear does.
-    let src = format!("{RIG}\"error_index_deg\" = {{ value = 0.0, tol = 1e-3 }}\n");
-    v.push(Case {
-        what: "an [expect] on a rig's error index",
-        at: Some((
-            line_of(&src, "\"error_index_deg\""),
+    // Whole-scene edits: (what, scene, the text on the line at fault, field, needle).
+    let singles: Vec<(&'static str, String, &'static str, &'static str, &'static str)> = vec![
+        // So soft a material that the preload's patch is not small against the radii (a = 7.6
+        // mm on a 10 mm wheel at E = 1 MPa): Hertz's theory describes no such contact.
+        (
+            "a preload's patch outside Hertz's small-patch range",
+            format!(
+                "{}\n[material]\nname = \"rubbery\"\nyoungs_modulus_pa = 1e6\npoisson_ratio = 0.3\ndensity_kg_m3 = 7830.0\nshear_strength_pa = 7e8\n",
+                edit(RIG, "preload_n = 50.0", "preload_n = 50.0\nallow_overload = true")
+            ),
+            "preload_n",
+            "dynamic.preload_n",
+            "small-patch",
+        ),
+        (
+            "a blank material name",
+            format!(
+                "{RIG}\n[material]\nname = \" \"\nyoungs_modulus_pa = 2.08e11\npoisson_ratio = 0.3\ndensity_kg_m3 = 7830.0\nshear_strength_pa = 7e8\n"
+            ),
+            "name = \" \"",
+            "material.name",
+            "visible character",
+        ),
+        // A polynomial plan over almost no travel of φ presses joint 2 against the chart's
+        // edge (89.99999999°): its inputs are astronomically large (the run stopped in its
+        // first step).
+        (
+            "a polynomial path at the chained form's singularity",
+            edit(SIM1, "phi_rad = 20.0", "phi_rad = 1e-9"),
+            "phi_rad = 1e-9",
+            "target.phi_rad",
+            "singularity",
+        ),
+        // An [expect] path whose first part is a metric and whose tail is a typo.
+        (
+            "an [expect] path with a typo past its first part",
+            format!("{RIG}\"dynamic.rig.ratio_eror\" = {{ value = 0.0, tol = 1e-3 }}\n"),
+            "ratio_eror",
+            "expect.dynamic.rig.ratio_eror",
+            "ratio_error",
+        ),
+        // A check that cannot fail: a rig's error index is 0 whatever its gear does.
+        (
+            "an [expect] on a rig's error index",
+            format!("{RIG}\"error_index_deg\" = {{ value = 0.0, tol = 1e-3 }}\n"),
+            "\"error_index_deg\"",
             "expect.error_index_deg",
-        )),
-        bytes: src.into_bytes(),
-        needle: "not measured",
-    });
+            "not measured",
+        ),
+    ];
+    for (what, src, pat, field, needle) in singles {
+        v.push(Case {
+            what,
+            at: Some((line_of(&src, pat), field)),
+            bytes: src.into_bytes(),
+            needle,
+        });
+    }
     let src = edit(SIM1, "duration_s = 10.0", "duration_s = 1e-6");
     v.push(Case {
         what: "a plan shorter than one step",

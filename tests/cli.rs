@@ -388,21 +388,26 @@ fn a_command_that_outruns_the_step_stops_the_run() {
 #[test]
 fn a_law_that_cannot_be_built_is_refused_at_its_table() {
     let sim4 = include_str!("../scenes/builtin/paper/sim4.toml");
-    let q0 = sim4.replacen("q_diag = [1.0, 1.0, 1.0]", "q_diag = [0.0, 0.0, 0.0]", 1);
-    rejects(
-        &q0,
-        line_of(&q0, "q_diag"),
-        "controller.pseudolinear.lqr",
-        "Riccati",
-    );
     let p4 = include_str!("../scenes/builtin/paper/proto4-limits.toml");
-    let tiny = p4.replacen("margin = 0.8", "margin = 1e-300", 1);
-    rejects(
-        &tiny,
-        line_of(&tiny, "margin = 1e-300"),
-        "controller.polynomial.time_scaling",
-        "even rest does not",
-    );
+    for (src, from, to, field, needle) in [
+        (
+            sim4,
+            "q_diag = [1.0, 1.0, 1.0]",
+            "q_diag = [0.0, 0.0, 0.0]",
+            "controller.pseudolinear.lqr",
+            "Riccati",
+        ),
+        (
+            p4,
+            "margin = 0.8",
+            "margin = 1e-300",
+            "controller.polynomial.time_scaling",
+            "even rest does not",
+        ),
+    ] {
+        let src = src.replacen(from, to, 1);
+        rejects(&src, line_of(&src, to), field, needle);
+    }
 }
 
 /// A rig whose run ends before its ratio window opens (2·ramp_s) reports the ratio as not
