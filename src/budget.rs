@@ -29,14 +29,14 @@ fn gib(bytes: f64) -> String {
 
 /// Refuses a run of `scene` on `plant` whose trace (into `dir`, when `trace`) and recording (at
 /// `log_rate_hz`, when given) would exceed [`MAX_OUTPUT_BYTES`] or the free space, naming the
-/// field that sets the run's length and the estimate.
+/// field that sets the run's length and the estimate. Returns the run's length [s].
 pub fn check(
     scene: &Scene,
     plant: PlantKind,
     dir: &Path,
     trace: bool,
     log_rate_hz: Option<f64>,
-) -> Result<(), Failure> {
+) -> Result<f64, Failure> {
     let (duration, field) = scene
         .planned_duration()
         .map_err(|e| Failure::Input(anyhow!("{e}")))?;
@@ -67,7 +67,7 @@ pub fn check(
     let free = free_bytes(dir);
     let limit = free.map_or(MAX_OUTPUT_BYTES, |f| f.min(MAX_OUTPUT_BYTES)) as f64;
     if total <= limit {
-        return Ok(());
+        return Ok(duration);
     }
     let what = match (trace_bytes > 0.0, rec_bytes > 0.0) {
         (true, true) => format!(

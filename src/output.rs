@@ -165,3 +165,50 @@ impl Observer for Interrupt {
         }
     }
 }
+
+/// A run's progress on a terminal: a bar over simulated time with the wall time and an ETA,
+/// on stderr, cleared at the end. Nothing where stderr is not a terminal (tests, pipes, CI).
+pub struct RunProgress {
+    bar: Option<indicatif::ProgressBar>,
+    duration_s: f64,
+}
+
+/// Bar positions over a run: its simulated time in thousandths.
+const PROGRESS_STEPS: u64 = 1000;
+
+impl RunProgress {
+    /// A bar for a run of `duration_s` simulated seconds.
+    pub fn new(duration_s: f64) -> Self {
+        use std::io::IsTerminal;
+        let bar = (std::io::stderr().is_terminal() && duration_s > 0.0).then(|| {
+            let b = indicatif::ProgressBar::new(PROGRESS_STEPS);
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{elapsed_precise} [{bar:30}] {percent:>3}% of the simulated time, ETA {eta}",
+                )
+                .expect("valid template")
+                .progress_chars("=> "),
+            );
+            b
+        });
+        Self { bar, duration_s }
+    }
+
+    /// Clears the bar.
+    pub fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+impl Observer for RunProgress {
+    fn observe(&mut self, f: &Frame) -> Result<(), String> {
+        if let Some(b) = &self.bar {
+            let at =
+                (f.t / self.duration_s * PROGRESS_STEPS as f64).clamp(0.0, PROGRESS_STEPS as f64);
+            b.set_position(at as u64);
+        }
+        Ok(())
+    }
+}

@@ -3,7 +3,7 @@
 use super::{load_scene, make_exact, simulate};
 use crate::cli::{PlantArg, RunArgs};
 use crate::output::Interrupt;
-use crate::output::{write_atomic, TraceWriter};
+use crate::output::{write_atomic, RunProgress, TraceWriter};
 use crate::plot::PlotRecorder;
 use crate::Failure;
 use anyhow::{anyhow, Context};
@@ -72,7 +72,7 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
     if let Some(p) = &a.plot {
         crate::plot::check_path(p).map_err(Failure::Input)?;
     }
-    crate::budget::check(
+    let duration_s = crate::budget::check(
         &scene,
         plant,
         &out,
@@ -102,8 +102,9 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
     let mut trace = TraceWriter::create(&trace_path, interval).map_err(io)?;
     let mut plot = PlotRecorder::default();
     let mut interrupt = Interrupt::install();
+    let mut progress = RunProgress::new(duration_s);
     let result = {
-        let mut obs: Vec<&mut dyn Observer> = vec![&mut interrupt, &mut trace];
+        let mut obs: Vec<&mut dyn Observer> = vec![&mut interrupt, &mut trace, &mut progress];
         if a.plot.is_some() {
             obs.push(&mut plot);
         }
@@ -112,6 +113,7 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
         }
         simulate(&scene, plant, &mut obs)
     };
+    progress.finish();
     // The trace and the recording up to a failure or an interrupt are kept either way.
     let flushed = trace.finish();
     let delivered = viewer.as_ref().is_none_or(|v| v.flush());
