@@ -81,8 +81,8 @@ pub(crate) fn dynamic(
         Some(crate::schema::IntegratorSpec::Exact) => Integrator::Exact,
         Some(crate::schema::IntegratorSpec::Implicit) | None => Integrator::Implicit,
     };
-    // The encoders' and the law's sampling period: from 1 µs to 0.1 s (a slower loop does not
-    // steer a gear whose modes ring at tens of Hz).
+    // The encoders' and the law's sampling period: from 1 µs to 0.1 s (the prototype's passive
+    // joints ring with a period of about 0.18 s; a slower loop would not see them).
     p.control_period_s = within("control_period_s", d.control_period_s, 1e-3, 1e-6, 0.1)?;
     p.newton_tolerance = d.newton_tolerance.unwrap_or(p.newton_tolerance);
     v.range(&f("newton_tolerance"), p.newton_tolerance, 1e-9, 0.1, true)?;
@@ -209,7 +209,7 @@ pub(crate) fn dynamic(
     let backlash = d.backlash_deg.unwrap_or(0.0);
     v.range(&f("backlash_deg"), backlash, 0.0, 10.0, true)?;
     p.shaft.backlash_rad = backlash.to_radians();
-    // Links of an arm that a 2 N·m motor could swing: 1 mm to 10 m, 0.1 g to 1000 kg.
+    // Links from 1 mm to 10 m and 0.1 g to 1000 kg (the prototype's: 0.12 m, 0.3 kg).
     let length = within("link_length_m", d.link_length_m, 0.12, 1e-3, 10.0)?;
     let mass = within("link_mass_kg", d.link_mass_kg, 0.3, 1e-4, 1e3)?;
     let link = LinkParams {
@@ -218,8 +218,8 @@ pub(crate) fn dynamic(
         inertia_kg_m2: mass * length * length / 12.0,
     };
     p.links = vec![link; k_gears.len()];
-    // Motors from 1 mN·m (a motor weaker than that cannot hold the input wheel against its
-    // own contacts) to 1 kN·m, and from 0.01 to 1e4 rad/s.
+    // Motors from 1 mN·m to 1 kN·m and from 0.01 to 1e4 rad/s (gear/rig's input wheel takes
+    // 12 mN·m at 10 rad/s: a weaker motor saturates, which the summary flags).
     let torque = within(
         "motor_torque_limit_n_m",
         d.motor_torque_limit_n_m,
