@@ -77,6 +77,16 @@ impl BallOnWheel {
         Ok(())
     }
 
+    /// The smallest radius of the pair (ball, wheel, crown; a flat rim has none across) [m]:
+    /// what Hertz's small-patch assumption measures the patch against.
+    pub fn smallest_radius_m(&self) -> f64 {
+        let crown = match self.rim {
+            RimProfile::Crowned { crown_radius_m } => crown_radius_m,
+            RimProfile::Flat => f64::INFINITY,
+        };
+        crown.min(self.ball_radius_m).min(self.wheel_radius_m)
+    }
+
     /// (κₓ, κᵧ): relative curvature in the rolling and the axial direction [1/m].
     pub fn curvatures(&self) -> (f64, f64) {
         let kb = 1.0 / self.ball_radius_m;

@@ -16,6 +16,17 @@ pub fn allowable_normal_force(
     (strength_pa / (safety_factor * shear.tau_over_p0 * cp)).powi(3)
 }
 
+/// How large a patch Hertz's theory describes: a semi-axis up to this fraction of the bodies'
+/// smallest radius (Johnson 1985, §4.1: the patch small against the radii).
+pub const SMALL_PATCH_FRACTION: f64 = 0.1;
+
+/// The largest normal force whose patch stays within Hertz's small-patch range on bodies whose
+/// smallest radius is `r_min` [m]: a ∝ F^{1/3}, so F = (0.1 r_min / a(1 N))³ [N].
+pub fn small_patch_force_limit(hertz: &HertzContact, r_min: f64) -> f64 {
+    let unit = hertz.patch(1.0);
+    (SMALL_PATCH_FRACTION * r_min / unit.a_x.max(unit.a_y)).powi(3)
+}
+
 /// Torque friction can transmit through a wheel of radius r: T = μ N r [N·m].
 pub fn transmissible_torque(mu: f64, normal_force_n: f64, radius_m: f64) -> f64 {
     mu * normal_force_n * radius_m

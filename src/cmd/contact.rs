@@ -5,6 +5,7 @@ use crate::plot;
 use crate::Failure;
 use anyhow::{anyhow, Context};
 use nhsim_contact::geometry::RADIUS_RANGE_M;
+use nhsim_contact::limits::small_patch_force_limit;
 use nhsim_contact::text::{closed, number};
 use nhsim_contact::traction::FRICTION_RANGE;
 use nhsim_contact::{
@@ -200,24 +201,17 @@ pub fn main(a: ContactArgs) -> Result<(), Failure> {
         return Err(bad("force", "the range holds no force above 0 N".into()));
     }
     // Hertz's theory holds for a patch small against the bodies' radii; past a tenth of the
-    // smallest one its numbers describe no real contact. a ∝ N^{1/3}: the largest force
-    // inside is N (0.1 R / a)³.
-    let r_min = match geom.rim {
-        RimProfile::Crowned { crown_radius_m } => crown_radius_m,
-        RimProfile::Flat => f64::INFINITY,
-    }
-    .min(geom.ball_radius_m)
-    .min(geom.wheel_radius_m);
+    // smallest one its numbers describe no real contact.
+    let r_min = geom.smallest_radius_m();
+    let hertz_limit = small_patch_force_limit(&hertz, r_min);
     let top = forces.iter().cloned().fold(0.0, f64::max);
-    let patch = hertz.patch(top);
-    let a_max = patch.a_x.max(patch.a_y);
-    if a_max.is_nan() || a_max > 0.1 * r_min {
-        let within = top * (0.1 * r_min / a_max).powi(3);
+    if hertz_limit.is_nan() || top > hertz_limit {
+        let patch = hertz.patch(top);
         return Err(bad(
             "force",
             format!(
-                "at {top:e} N the patch's semi-axis {:.3e} m is more than a tenth of the smallest radius {r_min} m: outside Hertz's small-patch assumption (forces up to {within:.3e} N keep within it for this material)",
-                a_max
+                "at {top:e} N the patch's semi-axis {:.3e} m is more than a tenth of the smallest radius {r_min} m: outside Hertz's small-patch assumption (forces up to {hertz_limit:.3e} N keep within it for this material)",
+                patch.a_x.max(patch.a_y)
             ),
         ));
     }
@@ -240,8 +234,7 @@ pub fn main(a: ContactArgs) -> Result<(), Failure> {
         })
         .collect();
     let allowable = allowable_normal_force(&hertz, &shear, strength, a.safety_factor);
-    let at_allowable = hertz.patch(allowable);
-    let allowable_in_hertz = at_allowable.a_x.max(at_allowable.a_y) <= 0.1 * r_min;
+    let allowable_in_hertz = allowable <= hertz_limit;
     if let Some(path) = &a.plot {
         plot::draw_shear_vs_force(
             path,

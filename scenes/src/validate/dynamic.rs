@@ -6,8 +6,9 @@ use crate::scene::ArmSetup;
 use crate::schema::{DynamicSpec, RigSpec};
 use crate::SceneError;
 use nhsim_contact::geometry::RADIUS_RANGE_M;
+use nhsim_contact::limits::small_patch_force_limit;
 use nhsim_contact::traction::FRICTION_RANGE;
-use nhsim_contact::{Material, RimProfile};
+use nhsim_contact::{BallOnWheel, Material, RimProfile};
 use nhsim_sim::plant::dynamic::params::{
     DynamicParams, Integrator, LinkParams, Preload, RigParams,
 };
@@ -326,26 +327,25 @@ pub(crate) fn dynamic(
     // Hertz's theory holds for a patch small against the bodies' radii (as `nhsim contact`
     // holds its forces to): a soft material can spread the preload's patch past a tenth of the
     // smallest radius, where the contact, its stress and its traction describe nothing real.
-    // a ∝ N^{1/3}: the largest preload inside is N (0.1 R / a)³.
     let geo = &model.params.gear;
-    let r_min = match geo.rim {
-        RimProfile::Crowned { crown_radius_m } => crown_radius_m,
-        RimProfile::Flat => f64::INFINITY,
+    let r_min = BallOnWheel {
+        ball_radius_m: geo.ball_radius_m,
+        wheel_radius_m: geo.wheel_radius_m,
+        rim: geo.rim,
     }
-    .min(geo.ball_radius_m)
-    .min(geo.wheel_radius_m);
-    let patch = model.contact.hertz.patch(preload);
-    let a_max = patch.a_x.max(patch.a_y);
-    if a_max.is_nan() || a_max > 0.1 * r_min {
+    .smallest_radius_m();
+    let hertz_limit = small_patch_force_limit(&model.contact.hertz, r_min);
+    if hertz_limit.is_nan() || preload > hertz_limit {
+        let patch = model.contact.hertz.patch(preload);
         return Err(v.err(
             &f(field),
             format!(
                 "at the preload {} N the contact patch's semi-axis {} m is more than a tenth of the smallest radius {} m with material `{}`: outside Hertz's small-patch range (preloads up to {} N keep within it)",
                 newtons(preload),
-                super::number(a_max),
+                super::number(patch.a_x.max(patch.a_y)),
                 super::number(r_min),
                 material.name,
-                newtons(preload * (0.1 * r_min / a_max).powi(3))
+                newtons(hertz_limit)
             ),
         ));
     }
