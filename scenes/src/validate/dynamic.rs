@@ -67,16 +67,8 @@ pub(crate) fn dynamic(
         }
     }
     p.dt_s = pos("dt_s", d.dt_s, 1e-5)?;
-    v.range(&f("dt_s"), p.dt_s, 0.0, 1e-3, false)?;
-    if p.dt_s < 1e-7 {
-        return Err(v.err(
-            &f("dt_s"),
-            format!(
-                "{} s is outside the allowed range [1e-7, 1e-3) s: shorter steps make a run of seconds take billions of them",
-                super::number(p.dt_s)
-            ),
-        ));
-    }
+    // Shorter exact steps than 1e-7 s make a run of seconds take billions of them.
+    v.range_ends(&f("dt_s"), p.dt_s, (1e-7, true), (1e-3, false))?;
     // The implicit integrator is the default; `exact` is the reference (README, Performance).
     p.integrator = match d.integrator {
         Some(crate::schema::IntegratorSpec::Exact) => Integrator::Exact,
@@ -273,7 +265,7 @@ pub(crate) fn dynamic(
         v.range("rig.load_torque_n_m", r.load_torque_n_m, 0.0, 1e3, true)?;
         v.range("rig.ramp_s", r.ramp_s, 0.0, 1e3, true)?;
         // Up to 1e7 s (116 days), as a plan's duration.
-        v.positive_at_most("rig.duration_s", r.duration_s, 1e7)?;
+        v.range_ends("rig.duration_s", r.duration_s, (0.0, false), (1e7, true))?;
         if r.input_speed_radps.abs() > speed {
             return Err(v.err(
                 "rig.input_speed_radps",

@@ -7,7 +7,7 @@ mod arm;
 mod dynamic;
 mod expect;
 
-use crate::error::SceneError;
+use crate::error::{SceneError, Site};
 use crate::locate::{line_col, SourceMap};
 use crate::scene::Scene;
 use crate::schema::{PlantKind, SceneFile};
@@ -34,34 +34,29 @@ impl<'a> Validator<'a> {
         self.map.path_at(span)
     }
 
-    /// An error at `field` (or, when the field is absent, at the table it belongs in).
-    pub(crate) fn err(&self, field: &str, message: impl Into<String>) -> SceneError {
-        let (line, column) = self
-            .map
-            .span_of(field)
-            .map_or((1, 1), |s| line_col(self.src, s.start));
-        SceneError {
-            file: self.file.to_string(),
+    /// Where `field` is (or, when the field is absent, the table it belongs in).
+    pub(crate) fn site(&self, field: &str) -> Site {
+        self.site_at(self.map.span_of(field), field.to_string())
+    }
+
+    fn site_at(&self, span: Option<std::ops::Range<usize>>, field: String) -> Site {
+        let (line, column) = span.map_or((1, 1), |s| line_col(self.src, s.start));
+        Site {
             line,
             column,
-            field: field.to_string(),
-            message: message.into(),
+            field,
         }
+    }
+
+    /// An error at `field` (or, when the field is absent, at the table it belongs in).
+    pub(crate) fn err(&self, field: &str, message: impl Into<String>) -> SceneError {
+        self.site(field).error(self.file, message)
     }
 
     /// An error at `key` of top-level table `table`, the key taken whole (it may hold dots).
     pub(crate) fn err_key(&self, table: &str, key: &str, message: impl Into<String>) -> SceneError {
-        let (line, column) = self
-            .map
-            .span_of_key(table, key)
-            .map_or((1, 1), |s| line_col(self.src, s.start));
-        SceneError {
-            file: self.file.to_string(),
-            line,
-            column,
-            field: format!("{table}.{key}"),
-            message: message.into(),
-        }
+        self.site_at(self.map.span_of_key(table, key), format!("{table}.{key}"))
+            .error(self.file, message)
     }
 
     /// v finite and in (lo, hi) / [lo, hi] as `closed` says.
@@ -73,18 +68,25 @@ impl<'a> Validator<'a> {
         hi: f64,
         closed: bool,
     ) -> Result<(), SceneError> {
-        let ok = v.is_finite()
-            && if closed {
-                v >= lo && v <= hi
-            } else {
-                v > lo && v < hi
-            };
-        if ok {
+        self.range_ends(field, v, (lo, closed), (hi, closed))
+    }
+
+    /// v finite and between `lo` and `hi`, each end included or not as its flag says (an
+    /// infinite end is never included).
+    pub(crate) fn range_ends(
+        &self,
+        field: &str,
+        v: f64,
+        (lo, lo_in): (f64, bool),
+        (hi, hi_in): (f64, bool),
+    ) -> Result<(), SceneError> {
+        let above = if lo_in { v >= lo } else { v > lo };
+        let below = if hi_in { v <= hi } else { v < hi };
+        if v.is_finite() && above && below {
             return Ok(());
         }
-        // An infinite end is never included.
-        let l = if closed && lo.is_finite() { '[' } else { '(' };
-        let r = if closed && hi.is_finite() { ']' } else { ')' };
+        let l = if lo_in && lo.is_finite() { '[' } else { '(' };
+        let r = if hi_in && hi.is_finite() { ']' } else { ')' };
         Err(self.err(
             field,
             format!(
@@ -96,16 +98,6 @@ impl<'a> Validator<'a> {
         ))
     }
 
-    /// Where `field` is (or the table it belongs in).
-    pub(crate) fn site(&self, field: &str) -> crate::error::Site {
-        let e = self.err(field, "");
-        crate::error::Site {
-            line: e.line,
-            column: e.column,
-            field: e.field,
-        }
-    }
-
     /// Whether the file gives `field` itself (a default fills fields it leaves out).
     pub(crate) fn present(&self, field: &str) -> bool {
         self.map.span_of(field).is_some()
@@ -113,21 +105,6 @@ impl<'a> Validator<'a> {
 
     pub(crate) fn positive(&self, field: &str, v: f64) -> Result<(), SceneError> {
         self.range(field, v, 0.0, f64::INFINITY, false)
-    }
-
-    /// v finite in (0, hi].
-    pub(crate) fn positive_at_most(&self, field: &str, v: f64, hi: f64) -> Result<(), SceneError> {
-        if v.is_finite() && v > 0.0 && v <= hi {
-            return Ok(());
-        }
-        Err(self.err(
-            field,
-            format!(
-                "{} is outside the allowed range (0, {}]",
-                number(v),
-                number(hi)
-            ),
-        ))
     }
 
     pub(crate) fn list(

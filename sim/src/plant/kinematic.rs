@@ -35,10 +35,7 @@ impl KinematicPlant {
         u0: Command,
         ctrl: &dyn Controller,
     ) -> Result<Configuration, SimError> {
-        let cmd = |tt: f64, y: &Configuration| {
-            ctrl.command(tt, y)
-                .map_err(|source| SimError::Control { t: tt, source })
-        };
+        let cmd = |tt: f64, y: &Configuration| command(ctrl, tt, y);
         let m = x.joints();
         let mut k1 = [0.0; MAX_JOINTS + 1];
         let mut k2 = k1;
@@ -63,6 +60,12 @@ impl KinematicPlant {
         let (th, phi) = out.split_at_mut(m);
         phi[0] = velocity(&self.k, x, u, th);
     }
+}
+
+/// The law's command at (t, y), its failure a simulation error at t.
+fn command(ctrl: &dyn Controller, t: f64, y: &Configuration) -> Result<Command, SimError> {
+    ctrl.command(t, y)
+        .map_err(|source| SimError::Control { t, source })
 }
 
 /// The most a joint may turn in one step [rad] (about 29°) before the step is called unstable.
@@ -153,10 +156,7 @@ impl Plant for KinematicPlant {
         // side.
         let tol = 1e-6 * dt;
         let jump = ctrl.horizon().filter(|&e| e > t - tol && e < t + dt - tol);
-        let at = |tt: f64, y: &Configuration| {
-            ctrl.command(tt, y)
-                .map_err(|source| SimError::Control { t: tt, source })
-        };
+        let at = |tt: f64, y: &Configuration| command(ctrl, tt, y);
         let (u0, next) = match jump {
             Some(e) if e <= t + tol => {
                 let u0 = at(e + tol, &x)?;

@@ -66,7 +66,6 @@ pub(super) fn refuse_another_study(dir: &Path, m: &Manifest) -> Result<(), Failu
     )))
 }
 
-/// The finished record of case `index` in `dir`, if there is one for this plan.
 /// Where case `index` of `plan` keeps its record under study directory `dir`.
 pub(super) fn record_path(dir: &Path, plan: &Plan, index: usize) -> std::path::PathBuf {
     dir.join("cases")
@@ -74,6 +73,7 @@ pub(super) fn record_path(dir: &Path, plan: &Plan, index: usize) -> std::path::P
         .join("case.json")
 }
 
+/// The finished record of case `index` in `dir`, if there is one for this plan.
 pub(super) fn finished(dir: &Path, plan: &Plan, index: usize) -> Option<CaseRecord> {
     let r: CaseRecord = read_json(&record_path(dir, plan, index)).ok()?;
     (r.index == index && r.values == plan.values(index)).then_some(r)
