@@ -194,6 +194,53 @@ fn newton_warm_start_lands_where_a_fresh_linearisation_does() {
     assert!((a - b).abs() < 1e-8, "{a:e} vs {b:e}");
 }
 
+/// A chord iteration on the first solve's factorisation is kept only when it meets the same
+/// tolerance, so it changes nothing the acceptance test does not allow: paper/sim1-limits
+/// (three gears near their capacity, many contacts sliding on their budget) ends within 1e-4°
+/// of full Newton's final angles and error index (measured 8e-6° and 1.4e-5°), the rig's ratio
+/// error within 1e-8 (measured 2.4e-11), and fewer systems are factorised (were the key
+/// ignored, the counts would be equal and this would fail).
+#[test]
+fn a_chord_iteration_lands_where_full_newton_does() {
+    let both = |name: &str| {
+        (
+            run_with(name, "newton_chord = true"),
+            run_with(name, "newton_chord = false"),
+        )
+    };
+    let factorised = |s: &RunSummary| {
+        s.dynamic
+            .as_ref()
+            .unwrap()
+            .newton
+            .as_ref()
+            .unwrap()
+            .factorisations
+    };
+    let (chord, full) = both("paper/sim1-limits");
+    eprintln!(
+        "sim1-limits final θ chord {:?}, full {:?}; E {} / {}; factorised {} / {}",
+        chord.final_theta_deg,
+        full.final_theta_deg,
+        chord.error_index_deg,
+        full.error_index_deg,
+        factorised(&chord),
+        factorised(&full)
+    );
+    for (a, b) in chord.final_theta_deg.iter().zip(&full.final_theta_deg) {
+        assert!((a - b).abs() < 1e-4, "{a} vs {b}");
+    }
+    assert!((chord.error_index_deg - full.error_index_deg).abs() < 1e-4);
+    assert!(
+        factorised(&chord) < factorised(&full),
+        "the chord iteration did not act"
+    );
+    let (chord, full) = both("gear/rig-alpha60");
+    let (a, b) = (rig_ratio_error(&chord), rig_ratio_error(&full));
+    eprintln!("rig α 60° ratio error chord {a:e}, full {b:e}");
+    assert!((a - b).abs() < 1e-8, "{a:e} vs {b:e}");
+}
+
 #[test]
 fn unstable_run_stops_with_an_error_naming_the_body_and_time() {
     let dir = tempfile::tempdir().unwrap();

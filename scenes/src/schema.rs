@@ -296,6 +296,10 @@ pub struct DynamicSpec {
     /// with (default true; false: linearise afresh at the step's start, one law evaluation
     /// more per contact and step, for comparison).
     pub newton_warm_start: Option<bool>,
+    /// When a step's first Newton solve misses the tolerance, try one iteration on that
+    /// solve's factorisation (a chord iteration), kept only if it meets the tolerance (default
+    /// true; false: assemble and factorise the system at every iteration, for comparison).
+    pub newton_chord: Option<bool>,
     /// Substeps of an implicit step in which a contact slips grossly or Newton stops short
     /// (a whole number, default 5; 1: never).
     pub slip_substeps: Option<f64>,

@@ -2,11 +2,14 @@
 //! prototype's parameters, each driven by the polynomial steering at a uniform time scale (the
 //! `dynamic` bench's motions), stepped from rest for the same 10 s of simulated time.
 //! Prints per arm the steps taken (with the substeps of steps retaken after gross slip), the
-//! Newton solves per step, and the wall time per gear and step and per gear and solve.
+//! Newton solves per step (and of them those on a system assembled and factorised afresh), and
+//! the wall time per gear and step and per gear and solve.
 //!
-//! `cargo run --release -p nhsim-sim --example per_gear [-- U1_MAX [fresh]]`: with U1_MAX
+//! `cargo run --release -p nhsim-sim --example per_gear [-- U1_MAX [MODE [GEARS]]]`: with U1_MAX
 //! [rad/s] every arm runs at that one time scale (0.1: slow enough that none slips grossly; 0:
-//! each its own); `fresh` linearises every step afresh (`newton_warm_start = false`).
+//! each its own); `fresh` linearises every step afresh (`newton_warm_start = false`), `full`
+//! assembles and factorises at every Newton iteration (`newton_chord = false`), any other word
+//! the defaults; GEARS (3, 4 or 6) runs that arm alone (to count its instructions apart).
 
 use nhsim_sim::control::polynomial::PolynomialSteering;
 use nhsim_sim::control::time_scaling::TimeScaling;
@@ -27,13 +30,23 @@ fn main() {
         .nth(1)
         .map(|a| a.parse().expect("u1_max"))
         .filter(|&u| u > 0.0);
-    let fresh = std::env::args().nth(2).is_some_and(|a| a == "fresh");
-    println!("gears  steps (substepped)  solves/step  µs per gear-step  µs per gear-solve");
+    let mode = std::env::args().nth(2);
+    let fresh = mode.as_deref() == Some("fresh");
+    let full = mode.as_deref() == Some("full");
+    let only: Option<usize> = std::env::args()
+        .nth(3)
+        .map(|a| a.parse().expect("a number of gears"));
+    println!(
+        "gears  steps (substepped)  solves/step  factorised/step  µs per gear-step  µs per gear-solve"
+    );
     for (k, from_deg, to_deg, u1_max) in [
         (&[0.1, 0.1, 1.0][..], -20.0f64, 20.0f64, 0.3141),
         (&[0.1, 0.1, 0.1, 1.0][..], -10.0, 10.0, 1.0),
         (&[0.1, 0.1, 0.1, 0.1, 0.1, 1.0][..], -5.0, 5.0, 1.0),
     ] {
+        if only.is_some_and(|g| g != k.len()) {
+            continue;
+        }
         let form = ChainedForm::new(GearConstants::new(k).expect("valid gear ratios"));
         let n = k.len();
         let x0 = Configuration::new(&vec![from_deg.to_radians(); n], 0.0);
@@ -43,6 +56,7 @@ fn main() {
         let mut ctrl = PolynomialSteering::new(form, goal, 10.0, scaling).expect("a plan");
         let mut p = DynamicParams::prototype_arm(k, 50.0);
         p.newton_warm_start = !fresh;
+        p.newton_chord = !full;
         let dt = p.step_s();
         let mut plant = GearPlant::new(GearModel::compile(&p, &x0).expect("a model"));
         let steps = (SIM_S / dt).round() as usize;
@@ -60,9 +74,10 @@ fn main() {
             .expect("the implicit stepper's report");
         let per_gear = 1e6 * wall / n as f64;
         println!(
-            "{n:5}  {steps:6} ({:5})      {:6.2}       {:8.2}          {:8.2}",
+            "{n:5}  {steps:6} ({:5})      {:6.2}       {:6.2}           {:8.2}          {:8.2}",
             newton.substepped_steps,
             newton.solves as f64 / steps as f64,
+            newton.factorisations as f64 / steps as f64,
             per_gear / steps as f64,
             per_gear / newton.solves as f64,
         );

@@ -72,6 +72,7 @@ pub const FIELDS: &[Field] = &[
     f("dynamic.implicit_dt_s", Number),
     f("dynamic.newton_tolerance", Number),
     f("dynamic.newton_warm_start", Bool),
+    f("dynamic.newton_chord", Bool),
     f("dynamic.slip_substeps", Number),
     f("dynamic.exact_pgs_iterations", Number),
     f("dynamic.control_period_s", Number),

@@ -84,6 +84,7 @@ pub(crate) fn dynamic(
     p.newton_tolerance = d.newton_tolerance.unwrap_or(p.newton_tolerance);
     v.range(&f("newton_tolerance"), p.newton_tolerance, 1e-9, 0.1, true)?;
     p.newton_warm_start = d.newton_warm_start.unwrap_or(p.newton_warm_start);
+    p.newton_chord = d.newton_chord.unwrap_or(p.newton_chord);
     p.slip_substeps = whole("slip_substeps", d.slip_substeps, p.slip_substeps, 64)?;
     p.exact_pgs_iterations = whole(
         "exact_pgs_iterations",

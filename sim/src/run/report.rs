@@ -94,6 +94,9 @@ pub struct NewtonReport {
     pub steps: u64,
     /// Linear solves, over all steps (≥ steps).
     pub solves: u64,
+    /// Of those, the ones that assembled and factorised the system (the rest reused a
+    /// factorisation: chord iterations).
+    pub factorisations: u64,
     /// Steps accepted after the iteration limit without meeting the force tolerance.
     pub unconverged_steps: u64,
     /// Steps taken again in `slip_substeps` substeps (gross slip or no convergence).

@@ -325,36 +325,18 @@ impl ChainSolver {
             self.rhs[g][0] = b.fixed_rows::<M>(at(g)).into_owned();
             self.rhs[g][1..].copy_from_slice(&a.gq[g]);
         }
-        // Y = C⁻¹ [b_G, A_GQ] (C the block factor, A_GG = C Cᵀ): forward through the blocks;
-        // `first[k]` is the first gear where column k is not zero (before it Y is zero too).
+        // Y = C⁻¹ [b_G, A_GQ] (C the block factor, A_GG = C Cᵀ): forward through the blocks.
         for k in 0..=nq {
-            self.first[k] = gears;
-            for g in 0..gears {
-                let mut r = self.rhs[g][k];
-                if g > self.first[k] {
-                    let prev = &self.rhs[g - 1][k];
-                    for (v, row, l) in &self.l[g] {
-                        r[*row] -= v * l.dot(prev);
-                    }
-                } else if r.iter().all(|&x| x == 0.0) {
-                    continue;
-                } else {
-                    self.first[k] = g;
-                }
-                forward(&self.c[g], &self.inv[g], &mut r);
-                self.rhs[g][k] = r;
-            }
+            self.forward_column(k);
         }
         if nq > 0 {
             // Schur complement on the joint rates: S = A_QQ − A_QG A_GG⁻¹ A_GQ = A_QQ − YᵀY
-            // (over the joint columns), right-hand side b_Q − Yᵀ y_b.
-            let (s, r) = (&mut self.schur, &mut self.schur_rhs);
+            // (over the joint columns).
+            let s = &mut self.schur;
             s.copy_from(&a.qq);
             for i in 0..nq {
-                r[i] = b[i];
                 for g in self.first[i + 1]..gears {
                     let yi = &self.rhs[g][i + 1];
-                    r[i] -= yi.dot(&self.rhs[g][0]);
                     for j in 0..=i {
                         if g >= self.first[j + 1] {
                             let d = yi.dot(&self.rhs[g][j + 1]);
@@ -366,11 +348,61 @@ impl ChainSolver {
                     }
                 }
             }
-            // In place: the factor overwrites S, the solution r.
+            // In place: the factor overwrites S.
             if !cholesky_in_place(s) {
                 return Err(NotPositiveDefinite);
             }
-            solve_in_place(s, r);
+        }
+        self.substitute(b);
+        Ok(())
+    }
+
+    /// Solves A x = `b` in place again with the factorisation of the last [`Self::solve`]
+    /// (the forward pass of `b` alone, the Schur solve and the backward pass).
+    pub fn resolve(&mut self, b: &mut DVector<f64>) {
+        let at = |g: usize| self.nq + M * g;
+        for g in 0..self.gears {
+            self.rhs[g][0] = b.fixed_rows::<M>(at(g)).into_owned();
+        }
+        self.forward_column(0);
+        self.substitute(b);
+    }
+
+    /// Column `k` of the right-hand sides through C⁻¹, forward through the blocks;
+    /// `first[k]` becomes the first gear where it is not zero (before it Y is zero too).
+    fn forward_column(&mut self, k: usize) {
+        self.first[k] = self.gears;
+        for g in 0..self.gears {
+            let mut r = self.rhs[g][k];
+            if g > self.first[k] {
+                let prev = &self.rhs[g - 1][k];
+                for (v, row, l) in &self.l[g] {
+                    r[*row] -= v * l.dot(prev);
+                }
+            } else if r.iter().all(|&x| x == 0.0) {
+                continue;
+            } else {
+                self.first[k] = g;
+            }
+            forward(&self.c[g], &self.inv[g], &mut r);
+            self.rhs[g][k] = r;
+        }
+    }
+
+    /// From y_b = C⁻¹ b_G (column 0) and Y: the joint rates from the factored Schur
+    /// complement, S x_Q = b_Q − Yᵀ y_b, then x_G = C⁻ᵀ (y_b − Y x_Q); the solution into `b`.
+    fn substitute(&mut self, b: &mut DVector<f64>) {
+        let (nq, gears) = (self.nq, self.gears);
+        let at = |g: usize| nq + M * g;
+        if nq > 0 {
+            let r = &mut self.schur_rhs;
+            for i in 0..nq {
+                r[i] = b[i];
+                for g in self.first[i + 1]..gears {
+                    r[i] -= self.rhs[g][i + 1].dot(&self.rhs[g][0]);
+                }
+            }
+            solve_in_place(&self.schur, r);
             for i in 0..nq {
                 b[i] = r[i];
             }
@@ -397,7 +429,6 @@ impl ChainSolver {
             self.rhs[g][0] = x;
             b.fixed_rows_mut::<M>(at(g)).copy_from(&x);
         }
-        Ok(())
     }
 }
 
@@ -636,6 +667,33 @@ mod tests {
             let mut x = b.clone();
             solver.solve(&a, &mut x).unwrap();
             assert!((&x - &want).amax() / want.amax() < 1e-12);
+        }
+    }
+
+    /// A second right-hand side on the last solve's factorisation is solved as exactly as by
+    /// a solve of its own, rig and arms alike, with a b that is zero on the first gears too.
+    #[test]
+    fn the_factorisation_solves_another_right_hand_side() {
+        for (nq, gears, links) in [(0, 1, 0), (3, 3, 1), (6, 6, 4)] {
+            let a = structured(nq, gears, links, 13);
+            let dense = a.to_dense().cholesky().unwrap();
+            let mut solver = ChainSolver::new(nq, gears);
+            let mut x = DVector::from_fn(a.len(), |i, _| (i as f64 * 0.29).sin());
+            solver.solve(&a, &mut x).unwrap();
+            for lead in [0, (nq + M).min(a.len() - 1)] {
+                let b = DVector::from_fn(a.len(), |i, _| {
+                    if i < lead {
+                        0.0
+                    } else {
+                        (i as f64 * 0.53).cos()
+                    }
+                });
+                let want = dense.solve(&b);
+                let mut y = b.clone();
+                solver.resolve(&mut y);
+                let err = (&y - &want).amax() / want.amax();
+                assert!(err < 1e-12, "nq {nq}, {gears} gears, zero to {lead}: {err}");
+            }
         }
     }
 }

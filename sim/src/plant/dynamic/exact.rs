@@ -522,6 +522,7 @@ impl Stepper for ExactStepper {
             }
         }
         out.solves = 0;
+        out.factorisations = 0;
         out.converged = true;
         Ok(())
     }

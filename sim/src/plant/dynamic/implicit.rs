@@ -27,6 +27,11 @@
 //!    on the gears with a Schur complement on the joint rates ([`super::chain_solve`]); the
 //!    contacts are evaluated again at V′, and the step is accepted when every force is within
 //!    `newton_tolerance` of its linear prediction, otherwise linearised there and solved again.
+//!    When the first solve misses, one chord iteration is tried on its factorisation: the
+//!    momentum balance's residual is then the contacts' forces less their predictions,
+//!    r = dt Σ Jᵀ (f − f_pred), so V″ = V′ + A⁻¹ r needs no assembly and no factorisation. It
+//!    is kept if it meets the tolerance; otherwise the iterate before it is restored and the
+//!    system assembled and factorised again, exactly as without it.
 //!    A step that follows a converged step of the same length starts from the linear model
 //!    that step was accepted with (each contact's traction f + K (w − w_last), the spin
 //!    torque with the drift the last step showed; the normal force, cheap, is evaluated): the
@@ -86,6 +91,8 @@ struct ContactLin {
     /// w at the evaluation before (for the sliding secant).
     w_prev: [f64; 4],
     pred: [f64; 4],
+    /// ∂f/∂w as the factorised system holds it (the last full solve's `k`).
+    k_sys: [f64; 4],
     /// The law's state at the step's start, and after the latest evaluation.
     state: BristleState,
     trial: BristleState,
@@ -101,21 +108,71 @@ struct ContactLin {
     spin_before: Option<(f64, f64)>,
 }
 
+/// What one evaluation of a contact leaves in its [`ContactLin`] (kept to restore an iterate).
+#[derive(Debug, Clone, Copy, Default)]
+struct Iterate {
+    w: [f64; 4],
+    f: [f64; 4],
+    k: [f64; 4],
+    w_prev: [f64; 4],
+    pred: [f64; 4],
+    trial: BristleState,
+    tr: Traction,
+    rolling: f64,
+    c_patch: f64,
+    p0: f64,
+}
+
 impl ContactLin {
+    /// The latest evaluation and prediction.
+    fn iterate(&self) -> Iterate {
+        Iterate {
+            w: self.w,
+            f: self.f,
+            k: self.k,
+            w_prev: self.w_prev,
+            pred: self.pred,
+            trial: self.trial,
+            tr: self.tr,
+            rolling: self.rolling,
+            c_patch: self.c_patch,
+            p0: self.p0,
+        }
+    }
+
+    /// Back to an iterate taken by [`Self::iterate`].
+    fn restore(&mut self, at: &Iterate) {
+        self.w = at.w;
+        self.f = at.f;
+        self.k = at.k;
+        self.w_prev = at.w_prev;
+        self.pred = at.pred;
+        self.trial = at.trial;
+        self.tr = at.tr;
+        self.rolling = at.rolling;
+        self.c_patch = at.c_patch;
+        self.p0 = at.p0;
+    }
+
     /// The largest difference between the latest forces and the last solve's prediction of
     /// them, relative to the friction budget μN (the normal force: to N; the spin torque: to
     /// μNc).
     fn mismatch(&self, mu: f64) -> f64 {
+        let scale = self.scale(mu);
+        (0..4)
+            .map(|r| (self.f[r] - self.pred[r]).abs() / scale[r])
+            .fold(0.0, f64::max)
+    }
+
+    /// What the mismatch is measured against, per row: N, μN, μN, μNc.
+    fn scale(&self, mu: f64) -> [f64; 4] {
         let budget = (mu * self.f[0]).max(1e-3);
-        let scale = [
+        [
             self.f[0].max(1e-3),
             budget,
             budget,
             budget * self.c_patch.max(1e-9),
-        ];
-        (0..4)
-            .map(|r| (self.f[r] - self.pred[r]).abs() / scale[r])
-            .fold(0.0, f64::max)
+        ]
     }
 }
 
@@ -143,10 +200,14 @@ pub struct ImplicitStepper {
     v: DVector<f64>,
     h: Vec<f64>,
     lins: Vec<ContactLin>,
+    /// The contacts' evaluations and V′ before a chord iteration (restored if it fails).
+    saved: Vec<Iterate>,
+    v_saved: DVector<f64>,
     pose: ChainPose,
     /// The structured factorisation of the step's system (linear in the gears).
     chain: ChainSolver,
     solves: u64,
+    factorisations: u64,
     /// The step the contacts' latest linearisations were accepted at (none after a step that
     /// stopped short): the next step of the same length starts from them.
     warm_dt: Option<f64>,
@@ -171,9 +232,12 @@ impl ImplicitStepper {
             v: DVector::zeros(n),
             h: vec![0.0; nq],
             lins: vec![ContactLin::default(); 5 * gears],
+            saved: Vec::with_capacity(5 * gears),
+            v_saved: DVector::zeros(n),
             pose: ChainPose::default(),
             chain: ChainSolver::new(nq, gears),
             solves: 0,
+            factorisations: 0,
             warm_dt: None,
             tolerance: model.params.newton_tolerance,
         }
@@ -330,52 +394,86 @@ impl ImplicitStepper {
         model: &GearModel,
         servos: &mut [ServoRow],
     ) -> Result<bool, &'static str> {
-        let nq = self.nq;
         self.v.copy_from(&self.v0);
         let warm = model.params.newton_warm_start && self.warm_dt == Some(dt);
+        let mut chord_tried = !model.params.newton_chord;
         for it in 0.. {
-            let qd = &self.v.as_slice()[..nq];
-            let mut worst: f64 = 0.0;
-            for lin in &mut self.lins {
-                if it == 0 && warm {
-                    predict(lin, &self.v, dt, model);
-                    continue;
-                }
-                if it == 0 {
-                    lin.spin_before = None;
-                }
-                let v_c = if nq > 0 {
-                    lin.cp.map_or(Vector::ZERO, |cp| {
-                        self.pose.point_velocity(lin.link, cp.point, qd)
-                    })
-                } else {
-                    Vector::ZERO
-                };
-                let slope = it > 1 || (it == 1 && !warm);
-                evaluate(lin, slope, &self.v, v_c, dt, model);
-                if it > 0 {
-                    worst = worst.max(lin.mismatch(model.contact.law.mu));
-                }
-            }
-            // Servos: clamp where the latest iterate asks for more than the limit.
-            let mut servo_changed = false;
-            for sv in servos.iter_mut() {
-                let want = sv.law.demand(sv.target, self.v[sv.col]);
-                let limit = sv.law.torque_limit_n_m;
-                if it > 0 && sv.clamped.is_none() && want.abs() > limit * (1.0 + 1e-9) {
-                    sv.clamped = Some(limit * want.signum());
-                    servo_changed = true;
-                }
-            }
+            let slope = it > 1 || (it == 1 && !warm);
+            let worst = self.evaluate_all(it == 0, warm, slope, dt, model);
+            let servo_changed = it > 0 && clamp_servos(servos, &self.v);
             if it > 0 && worst <= self.tolerance && !servo_changed {
                 return Ok(true);
             }
             if it >= MAX_ITERATIONS {
                 return Ok(false);
             }
+            // Once a step, past its first solve: one iteration on that solve's factorisation.
+            // It is kept only if it meets the tolerance (not tried on the law when the latest
+            // stiffnesses already foresee a miss); otherwise the iterate before it is restored
+            // (the contacts' evaluations, V′, the servos' limits) and Newton goes on from
+            // there as it would have without it.
+            if it > 0 && !servo_changed && !chord_tried {
+                chord_tried = true;
+                self.saved.clear();
+                self.saved.extend(self.lins.iter().map(ContactLin::iterate));
+                self.v_saved.copy_from(&self.v);
+                let clamps: [Option<f64>; 2] =
+                    std::array::from_fn(|i| servos.get(i).and_then(|s| s.clamped));
+                let foreseen = self.chord(dt, model.contact.law.mu);
+                if foreseen <= self.tolerance {
+                    let worst = self.evaluate_all(false, warm, true, dt, model);
+                    if worst <= self.tolerance && !clamp_servos(servos, &self.v) {
+                        return Ok(true);
+                    }
+                }
+                for (lin, at) in self.lins.iter_mut().zip(&self.saved) {
+                    lin.restore(at);
+                }
+                self.v.copy_from(&self.v_saved);
+                for (sv, c) in servos.iter_mut().zip(clamps) {
+                    sv.clamped = c;
+                }
+            }
             self.solve(dt, servos)?;
         }
         unreachable!("the loop returns")
+    }
+
+    /// Every contact at the iterate `v`: predicted from the last step's model (the first
+    /// iteration of a warm step) or evaluated; returns the largest mismatch against the last
+    /// solve's prediction (zero on the first iteration).
+    fn evaluate_all(
+        &mut self,
+        first: bool,
+        warm: bool,
+        slope: bool,
+        dt: f64,
+        model: &GearModel,
+    ) -> f64 {
+        let nq = self.nq;
+        let qd = &self.v.as_slice()[..nq];
+        let mut worst: f64 = 0.0;
+        for lin in &mut self.lins {
+            if first && warm {
+                predict(lin, &self.v, dt, model);
+                continue;
+            }
+            if first {
+                lin.spin_before = None;
+            }
+            let v_c = if nq > 0 {
+                lin.cp.map_or(Vector::ZERO, |cp| {
+                    self.pose.point_velocity(lin.link, cp.point, qd)
+                })
+            } else {
+                Vector::ZERO
+            };
+            evaluate(lin, slope, &self.v, v_c, dt, model);
+            if !first {
+                worst = worst.max(lin.mismatch(model.contact.law.mu));
+            }
+        }
+        worst
     }
 
     /// One linear solve about the latest evaluation: V′ into `v`, and each contact's
@@ -405,12 +503,45 @@ impl ImplicitStepper {
             .solve(&self.a, &mut self.b)
             .map_err(|_| "lost the positive definiteness of their implicit system (a stiffness or damping too large for the step)")?;
         self.solves += 1;
+        self.factorisations += 1;
         std::mem::swap(&mut self.v, &mut self.b);
         for lin in &mut self.lins {
             let w1 = wvec(lin, &self.v);
             lin.pred = std::array::from_fn(|r| lin.f[r] + lin.k[r] * (w1[r] - lin.w[r]));
+            lin.k_sys = lin.k;
         }
         Ok(())
+    }
+
+    /// One chord iteration on the last full solve's factorisation: the momentum balance's
+    /// residual at V′ is the contacts' forces less the ones the linear model gave there,
+    /// r = dt Σ Jᵀ (f − f_pred), so V″ = V′ + A⁻¹ r with A as factorised (its servos and
+    /// stiffnesses unchanged); each contact's prediction is then f + K_sys (w(V″) − w).
+    /// Returns the mismatch the stiffnesses of the latest evaluation foresee there,
+    /// |(K − K_sys)(w(V″) − w)| on the largest row (as [`ContactLin::mismatch`] scales it):
+    /// more than the tolerance, and the law need not be evaluated to know the chord fails.
+    fn chord(&mut self, dt: f64, mu: f64) -> f64 {
+        self.b.fill(0.0);
+        for lin in &self.lins {
+            let rest: [f64; 4] = std::array::from_fn(|r| lin.f[r] - lin.pred[r]);
+            for &(ca, ja) in &lin.cols {
+                self.b[ca] += dt * (0..4).map(|r| ja[r] * rest[r]).sum::<f64>();
+            }
+        }
+        self.chain.resolve(&mut self.b);
+        self.solves += 1;
+        self.v += &self.b;
+        let mut foreseen: f64 = 0.0;
+        for lin in &mut self.lins {
+            let w1 = wvec(lin, &self.v);
+            lin.pred = std::array::from_fn(|r| lin.f[r] + lin.k_sys[r] * (w1[r] - lin.w[r]));
+            let scale = lin.scale(mu);
+            for r in 0..4 {
+                let off = (lin.k[r] - lin.k_sys[r]) * (w1[r] - lin.w[r]);
+                foreseen = foreseen.max(off.abs() / scale[r]);
+            }
+        }
+        foreseen
     }
 
     /// Accepts V′: the law's states and outcomes from its last evaluation, positions x + dt V′.
@@ -490,6 +621,7 @@ impl Stepper for ImplicitStepper {
         let mut servos = [iw, joint];
         let n_servos = if self.nq > 0 { 2 } else { 1 };
         self.solves = 0;
+        self.factorisations = 0;
         self.gather(state);
         self.fixed_part(dt, model, state, step.t);
         self.linearise(model, state);
@@ -503,6 +635,7 @@ impl Stepper for ImplicitStepper {
         self.warm_dt = converged.then_some(dt);
         self.accept(dt, model, state, &mut out.contacts);
         out.solves = self.solves;
+        out.factorisations = self.factorisations;
         out.converged = converged;
         let joint_torque = if self.nq > 0 {
             model.joint_motor.torque(step.targets.0, state.qd[0])
@@ -525,6 +658,21 @@ impl Stepper for ImplicitStepper {
     fn iterates(&self) -> bool {
         true
     }
+}
+
+/// Clamps each servo whose torque at iterate `v` asks for more than its limit; returns
+/// whether one was newly clamped.
+fn clamp_servos(servos: &mut [ServoRow], v: &DVector<f64>) -> bool {
+    let mut changed = false;
+    for sv in servos.iter_mut() {
+        let want = sv.law.demand(sv.target, v[sv.col]);
+        let limit = sv.law.torque_limit_n_m;
+        if sv.clamped.is_none() && want.abs() > limit * (1.0 + 1e-9) {
+            sv.clamped = Some(limit * want.signum());
+            changed = true;
+        }
+    }
+    changed
 }
 
 /// w = J V for one contact.

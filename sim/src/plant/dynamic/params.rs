@@ -211,6 +211,11 @@ pub struct DynamicParams {
     /// starts its Newton iterations from the linear model that step was accepted with
     /// (false: from the law evaluated afresh at the step's start).
     pub newton_warm_start: bool,
+    /// [`Integrator::Implicit`]: when a step's first solve misses the tolerance, try one
+    /// iteration on that solve's factorisation (a chord iteration on the contacts' force
+    /// residual) before assembling and factorising again; it is kept only if it meets the
+    /// tolerance (false: assemble and factorise at every iteration).
+    pub newton_chord: bool,
     /// [`Integrator::Implicit`]: a step in which a contact slips grossly, or Newton stops
     /// short, is taken again in this many substeps (1: never).
     pub slip_substeps: usize,
@@ -265,6 +270,7 @@ impl DynamicParams {
             implicit_dt_s: 5e-4,
             newton_tolerance: 1e-3,
             newton_warm_start: true,
+            newton_chord: true,
             slip_substeps: 5,
             exact_pgs_iterations: 16,
             integrator: Integrator::Implicit,

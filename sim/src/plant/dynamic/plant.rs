@@ -104,7 +104,8 @@ impl GearPlant {
             fresh,
         };
         self.stepper.step(&step, &mut self.state, out)?;
-        self.recorder.newton_step(out.solves, out.converged);
+        self.recorder
+            .newton_step(out.solves, out.factorisations, out.converged);
         let retake = out.any_gross() || !out.converged;
         if n <= 1 || !retake {
             self.recorder.contacts(model, &out.contacts, dt);
@@ -118,7 +119,8 @@ impl GearPlant {
         };
         for _ in 0..n {
             self.stepper.step(&sub, &mut self.state, out)?;
-            self.recorder.newton_step(out.solves, out.converged);
+            self.recorder
+                .newton_step(out.solves, out.factorisations, out.converged);
             self.recorder.contacts(model, &out.contacts, sub.dt);
         }
         Ok(())

@@ -133,11 +133,13 @@ impl Recorder {
         }
     }
 
-    /// One stepper call: `solves` linear solves, converged or not.
-    pub fn newton_step(&mut self, solves: u64, converged: bool) {
+    /// One stepper call: `solves` linear solves (`factorisations` of them on a system
+    /// assembled and factorised afresh), converged or not.
+    pub fn newton_step(&mut self, solves: u64, factorisations: u64, converged: bool) {
         if let Some(n) = &mut self.newton {
             n.steps += 1;
             n.solves += solves;
+            n.factorisations += factorisations;
             if !converged {
                 n.unconverged_steps += 1;
             }

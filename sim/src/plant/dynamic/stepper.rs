@@ -34,6 +34,8 @@ pub struct StepOutput {
     pub motor_torques: [f64; 2],
     /// Linear solves the step took (0 for a stepper that does not iterate).
     pub solves: u64,
+    /// Of those, the ones on a system assembled and factorised afresh.
+    pub factorisations: u64,
     /// The step met its tolerance (always, for a stepper that does not iterate).
     pub converged: bool,
 }
