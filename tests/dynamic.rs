@@ -28,6 +28,38 @@ fn run_with(name: &str, keys: &str) -> RunSummary {
     run_src(name, &text, PlantKind::Dynamic)
 }
 
+/// The scene run with a `[dynamic]` switch on and off.
+fn with_and_without(name: &str, key: &str) -> (RunSummary, RunSummary) {
+    (
+        run_with(name, &format!("{key} = true")),
+        run_with(name, &format!("{key} = false")),
+    )
+}
+
+/// The implicit integrator's Newton report.
+fn newton(s: &RunSummary) -> &nhsim_sim::run::report::NewtonReport {
+    s.dynamic.as_ref().unwrap().newton.as_ref().unwrap()
+}
+
+/// Final joint angles within `tol` [deg] of each other.
+fn assert_same_landing(a: &RunSummary, b: &RunSummary, tol: f64) {
+    eprintln!(
+        "{}: final θ {:?} / {:?}; E {} / {}; solves {} / {}, factorised {} / {}",
+        a.scene,
+        a.final_theta_deg,
+        b.final_theta_deg,
+        a.error_index_deg,
+        b.error_index_deg,
+        newton(a).solves,
+        newton(b).solves,
+        newton(a).factorisations,
+        newton(b).factorisations
+    );
+    for (x, y) in a.final_theta_deg.iter().zip(&b.final_theta_deg) {
+        assert!((x - y).abs() < tol, "{x} vs {y}");
+    }
+}
+
 fn rig_ratio_error(s: &RunSummary) -> f64 {
     s.rig_ratio_error().expect("the ratio is measured")
 }
@@ -164,30 +196,19 @@ fn implicit_experiment_a_final_angles_converge_in_dt() {
 /// changes nothing the acceptance test does not allow: experiment A's final angles agree with
 /// the fresh linearisation's within 1e-4° (measured 2.5e-7°; tightening the Newton tolerance
 /// to 1e-6 moves them by about 1e-2°), the rig's ratio error within 1e-8 (measured 1.1e-9; the
-/// ratio converges in dt to 2e-6). On experiment A the warm start takes fewer solves (89 463
-/// against 99 098), each one law evaluation, where a fresh step evaluates once more than it
-/// solves: were the key ignored, the two runs would be the same and this would fail.
+/// ratio converges in dt to 2e-6). On experiment A the warm start takes fewer solves (90 328
+/// against 99 212, with the chord iterations), each at most one law evaluation, where a fresh
+/// step evaluates once more than it solves: were the key ignored, the two runs would be the
+/// same and this would fail.
 #[test]
 fn newton_warm_start_lands_where_a_fresh_linearisation_does() {
-    let both = |name: &str| {
-        (
-            run_with(name, "newton_warm_start = true"),
-            run_with(name, "newton_warm_start = false"),
-        )
-    };
-    let solves = |s: &RunSummary| s.dynamic.as_ref().unwrap().newton.as_ref().unwrap().solves;
+    let both = |name: &str| with_and_without(name, "newton_warm_start");
     let (warm, fresh) = both("paper/expA-dynamic");
-    eprintln!(
-        "expA final θ warm {:?}, fresh {:?}; solves {} / {}",
-        warm.final_theta_deg,
-        fresh.final_theta_deg,
-        solves(&warm),
-        solves(&fresh)
+    assert_same_landing(&warm, &fresh, 1e-4);
+    assert!(
+        newton(&warm).solves < newton(&fresh).solves,
+        "the warm start did not act"
     );
-    for (a, b) in warm.final_theta_deg.iter().zip(&fresh.final_theta_deg) {
-        assert!((a - b).abs() < 1e-4, "{a} vs {b}");
-    }
-    assert!(solves(&warm) < solves(&fresh), "the warm start did not act");
     let (warm, fresh) = both("gear/rig-alpha60");
     let (a, b) = (rig_ratio_error(&warm), rig_ratio_error(&fresh));
     eprintln!("rig α 60° ratio error warm {a:e}, fresh {b:e}");
@@ -202,37 +223,12 @@ fn newton_warm_start_lands_where_a_fresh_linearisation_does() {
 /// ignored, the counts would be equal and this would fail).
 #[test]
 fn a_chord_iteration_lands_where_full_newton_does() {
-    let both = |name: &str| {
-        (
-            run_with(name, "newton_chord = true"),
-            run_with(name, "newton_chord = false"),
-        )
-    };
-    let factorised = |s: &RunSummary| {
-        s.dynamic
-            .as_ref()
-            .unwrap()
-            .newton
-            .as_ref()
-            .unwrap()
-            .factorisations
-    };
+    let both = |name: &str| with_and_without(name, "newton_chord");
     let (chord, full) = both("paper/sim1-limits");
-    eprintln!(
-        "sim1-limits final θ chord {:?}, full {:?}; E {} / {}; factorised {} / {}",
-        chord.final_theta_deg,
-        full.final_theta_deg,
-        chord.error_index_deg,
-        full.error_index_deg,
-        factorised(&chord),
-        factorised(&full)
-    );
-    for (a, b) in chord.final_theta_deg.iter().zip(&full.final_theta_deg) {
-        assert!((a - b).abs() < 1e-4, "{a} vs {b}");
-    }
+    assert_same_landing(&chord, &full, 1e-4);
     assert!((chord.error_index_deg - full.error_index_deg).abs() < 1e-4);
     assert!(
-        factorised(&chord) < factorised(&full),
+        newton(&chord).factorisations < newton(&full).factorisations,
         "the chord iteration did not act"
     );
     let (chord, full) = both("gear/rig-alpha60");

@@ -84,94 +84,57 @@ struct ContactLin {
     link: usize,
     /// Columns of J: (unknown, ∂w/∂V for w = (approach, roll, lateral, spin)).
     cols: Vec<(usize, [f64; 4])>,
-    /// At the latest evaluation: w, f, ∂f/∂w (diagonal), the prediction of the last solve.
-    w: [f64; 4],
-    f: [f64; 4],
-    k: [f64; 4],
-    /// w at the evaluation before (for the sliding secant).
-    w_prev: [f64; 4],
-    pred: [f64; 4],
+    /// The latest evaluation, and the last solve's prediction.
+    eval: Evaluation,
     /// ∂f/∂w as the factorised system holds it (the last full solve's `k`).
     k_sys: [f64; 4],
-    /// The law's state at the step's start, and after the latest evaluation.
+    /// The law's state at the step's start.
     state: BristleState,
-    trial: BristleState,
-    tr: Traction,
-    rolling: f64,
-    /// Patch radius c [m] (scales the spin torque) and peak pressure p₀ [Pa] at the latest
-    /// evaluation.
-    c_patch: f64,
-    p0: f64,
     /// The spin torque [N·m] and spin rate [rad/s] the step before the last was accepted with,
     /// when it was accepted converged and loaded and the last step started warm from it (for
     /// the torque's drift).
     spin_before: Option<(f64, f64)>,
 }
 
-/// What one evaluation of a contact leaves in its [`ContactLin`] (kept to restore an iterate).
+/// What one evaluation of a contact's law at an iterate leaves (a copy restores the iterate).
 #[derive(Debug, Clone, Copy, Default)]
-struct Iterate {
+struct Evaluation {
+    /// w, f, ∂f/∂w (diagonal) at the evaluation.
     w: [f64; 4],
     f: [f64; 4],
     k: [f64; 4],
+    /// w at the evaluation before (for the sliding secant).
     w_prev: [f64; 4],
+    /// The last solve's prediction of f.
     pred: [f64; 4],
+    /// The law's state after the evaluation, and its outcome.
     trial: BristleState,
     tr: Traction,
     rolling: f64,
+    /// Patch radius c [m] (scales the spin torque) and peak pressure p₀ [Pa].
     c_patch: f64,
     p0: f64,
 }
 
 impl ContactLin {
-    /// The latest evaluation and prediction.
-    fn iterate(&self) -> Iterate {
-        Iterate {
-            w: self.w,
-            f: self.f,
-            k: self.k,
-            w_prev: self.w_prev,
-            pred: self.pred,
-            trial: self.trial,
-            tr: self.tr,
-            rolling: self.rolling,
-            c_patch: self.c_patch,
-            p0: self.p0,
-        }
-    }
-
-    /// Back to an iterate taken by [`Self::iterate`].
-    fn restore(&mut self, at: &Iterate) {
-        self.w = at.w;
-        self.f = at.f;
-        self.k = at.k;
-        self.w_prev = at.w_prev;
-        self.pred = at.pred;
-        self.trial = at.trial;
-        self.tr = at.tr;
-        self.rolling = at.rolling;
-        self.c_patch = at.c_patch;
-        self.p0 = at.p0;
-    }
-
     /// The largest difference between the latest forces and the last solve's prediction of
     /// them, relative to the friction budget μN (the normal force: to N; the spin torque: to
     /// μNc).
     fn mismatch(&self, mu: f64) -> f64 {
         let scale = self.scale(mu);
         (0..4)
-            .map(|r| (self.f[r] - self.pred[r]).abs() / scale[r])
+            .map(|r| (self.eval.f[r] - self.eval.pred[r]).abs() / scale[r])
             .fold(0.0, f64::max)
     }
 
     /// What the mismatch is measured against, per row: N, μN, μN, μNc.
     fn scale(&self, mu: f64) -> [f64; 4] {
-        let budget = (mu * self.f[0]).max(1e-3);
+        let budget = (mu * self.eval.f[0]).max(1e-3);
         [
-            self.f[0].max(1e-3),
+            self.eval.f[0].max(1e-3),
             budget,
             budget,
-            budget * self.c_patch.max(1e-9),
+            budget * self.eval.c_patch.max(1e-9),
         ]
     }
 }
@@ -201,7 +164,7 @@ pub struct ImplicitStepper {
     h: Vec<f64>,
     lins: Vec<ContactLin>,
     /// The contacts' evaluations and V′ before a chord iteration (restored if it fails).
-    saved: Vec<Iterate>,
+    saved: Vec<Evaluation>,
     v_saved: DVector<f64>,
     pose: ChainPose,
     /// The structured factorisation of the step's system (linear in the gears).
@@ -415,7 +378,7 @@ impl ImplicitStepper {
             if it > 0 && !servo_changed && !chord_tried {
                 chord_tried = true;
                 self.saved.clear();
-                self.saved.extend(self.lins.iter().map(ContactLin::iterate));
+                self.saved.extend(self.lins.iter().map(|lin| lin.eval));
                 self.v_saved.copy_from(&self.v);
                 let clamps: [Option<f64>; 2] =
                     std::array::from_fn(|i| servos.get(i).and_then(|s| s.clamped));
@@ -427,7 +390,7 @@ impl ImplicitStepper {
                     }
                 }
                 for (lin, at) in self.lins.iter_mut().zip(&self.saved) {
-                    lin.restore(at);
+                    lin.eval = *at;
                 }
                 self.v.copy_from(&self.v_saved);
                 for (sv, c) in servos.iter_mut().zip(clamps) {
@@ -483,11 +446,12 @@ impl ImplicitStepper {
         self.b.copy_from(&self.b0);
         for (i, lin) in self.lins.iter().enumerate() {
             // A −= dt Jᵀ K J, b += dt Jᵀ (f − K w).
-            let rest: [f64; 4] = std::array::from_fn(|r| lin.f[r] - lin.k[r] * lin.w[r]);
+            let rest: [f64; 4] =
+                std::array::from_fn(|r| lin.eval.f[r] - lin.eval.k[r] * lin.eval.w[r]);
             for &(ca, ja) in &lin.cols {
                 self.b[ca] += dt * (0..4).map(|r| ja[r] * rest[r]).sum::<f64>();
             }
-            self.a.add_contact(i / 5, &lin.cols, &lin.k, -dt);
+            self.a.add_contact(i / 5, &lin.cols, &lin.eval.k, -dt);
         }
         for sv in servos {
             let gain = sv.law.gain_n_m_s_per_rad;
@@ -507,8 +471,9 @@ impl ImplicitStepper {
         std::mem::swap(&mut self.v, &mut self.b);
         for lin in &mut self.lins {
             let w1 = wvec(lin, &self.v);
-            lin.pred = std::array::from_fn(|r| lin.f[r] + lin.k[r] * (w1[r] - lin.w[r]));
-            lin.k_sys = lin.k;
+            lin.eval.pred =
+                std::array::from_fn(|r| lin.eval.f[r] + lin.eval.k[r] * (w1[r] - lin.eval.w[r]));
+            lin.k_sys = lin.eval.k;
         }
         Ok(())
     }
@@ -523,7 +488,7 @@ impl ImplicitStepper {
     fn chord(&mut self, dt: f64, mu: f64) -> f64 {
         self.b.fill(0.0);
         for lin in &self.lins {
-            let rest: [f64; 4] = std::array::from_fn(|r| lin.f[r] - lin.pred[r]);
+            let rest: [f64; 4] = std::array::from_fn(|r| lin.eval.f[r] - lin.eval.pred[r]);
             for &(ca, ja) in &lin.cols {
                 self.b[ca] += dt * (0..4).map(|r| ja[r] * rest[r]).sum::<f64>();
             }
@@ -534,10 +499,11 @@ impl ImplicitStepper {
         let mut foreseen: f64 = 0.0;
         for lin in &mut self.lins {
             let w1 = wvec(lin, &self.v);
-            lin.pred = std::array::from_fn(|r| lin.f[r] + lin.k_sys[r] * (w1[r] - lin.w[r]));
+            lin.eval.pred =
+                std::array::from_fn(|r| lin.eval.f[r] + lin.k_sys[r] * (w1[r] - lin.eval.w[r]));
             let scale = lin.scale(mu);
             for r in 0..4 {
-                let off = (lin.k[r] - lin.k_sys[r]) * (w1[r] - lin.w[r]);
+                let off = (lin.eval.k[r] - lin.k_sys[r]) * (w1[r] - lin.eval.w[r]);
                 foreseen = foreseen.max(off.abs() / scale[r]);
             }
         }
@@ -551,29 +517,29 @@ impl ImplicitStepper {
             let o = nq + GEAR_DOFS * g;
             for w in 0..5 {
                 let lin = &self.lins[5 * g + w];
-                let active = lin.f[0] > 0.0;
+                let active = lin.eval.f[0] > 0.0;
                 gear.wheels[w].bristle = if active {
-                    lin.trial
+                    lin.eval.trial
                 } else {
                     BristleState::default()
                 };
                 outs[g][w] = match lin.cp {
                     Some(cp) if active => ContactOut {
                         active,
-                        normal: lin.f[0],
+                        normal: lin.eval.f[0],
                         point: cp.point,
                         n: cp.normal,
-                        tangential: cp.t_roll * lin.f[1] + cp.t_lat * lin.f[2],
-                        slip_speed: lin.tr.slip_speed,
-                        sliding: lin.tr.sliding,
+                        tangential: cp.t_roll * lin.eval.f[1] + cp.t_lat * lin.eval.f[2],
+                        slip_speed: lin.eval.tr.slip_speed,
+                        sliding: lin.eval.tr.sliding,
                         gross: model.contact.is_gross(
-                            lin.tr.sliding,
-                            lin.tr.slip_speed,
-                            lin.rolling,
+                            lin.eval.tr.sliding,
+                            lin.eval.tr.slip_speed,
+                            lin.eval.rolling,
                         ),
-                        tau: model.contact.tau_max(lin.p0),
-                        roll_force: lin.f[1],
-                        utilisation: lin.tr.utilisation,
+                        tau: model.contact.tau_max(lin.eval.p0),
+                        roll_force: lin.eval.f[1],
+                        utilisation: lin.eval.tr.utilisation,
                     },
                     _ => ContactOut::default(),
                 };
@@ -727,21 +693,21 @@ fn predict(lin: &mut ContactLin, v: &DVector<f64>, dt: f64, model: &GearModel) {
     let (normal, kn) = normal_force(lin.delta0, w[0], dt, model);
     // Only between steps that all carry load: making or breaking contact, the torque jumps to
     // or from zero, which is no drift.
-    let loaded = lin.f[0] > 0.0;
+    let loaded = lin.eval.f[0] > 0.0;
     let drift = match lin.spin_before {
         Some((f, w)) if loaded && normal > 0.0 => {
-            (lin.f[SPIN] - f) - lin.k[SPIN] * (lin.w[SPIN] - w)
+            (lin.eval.f[SPIN] - f) - lin.eval.k[SPIN] * (lin.eval.w[SPIN] - w)
         }
         _ => 0.0,
     };
-    lin.spin_before = loaded.then_some((lin.f[SPIN], lin.w[SPIN]));
+    lin.spin_before = loaded.then_some((lin.eval.f[SPIN], lin.eval.w[SPIN]));
     for r in 1..4 {
-        lin.f[r] += lin.k[r] * (w[r] - lin.w[r]);
+        lin.eval.f[r] += lin.eval.k[r] * (w[r] - lin.eval.w[r]);
     }
-    lin.f[SPIN] += drift;
-    lin.f[0] = normal;
-    lin.k[0] = kn;
-    lin.w = w;
+    lin.eval.f[SPIN] += drift;
+    lin.eval.f[0] = normal;
+    lin.eval.k[0] = kn;
+    lin.eval.w = w;
 }
 
 /// The contact law at iterate `v` (the carrier link's velocity at the contact `v_c`): w, f,
@@ -757,7 +723,7 @@ fn evaluate(
     let Some(cp) = lin.cp else { return };
     let contact = &model.contact;
     let w = wvec(lin, v);
-    lin.w = w;
+    lin.eval.w = w;
     let (normal, kn) = normal_force(lin.delta0, w[0], dt, model);
     // Rolling speed: the mean of ball and wheel surface velocities relative to the carrier.
     // The ball's velocity at p is in v (ball block), the carrier's from the chain.
@@ -780,27 +746,27 @@ fn evaluate(
     let f = [normal, tr.force[0], tr.force[1], tr.spin_torque];
     let mut k = [kn, tr.secant[0], tr.secant[1], tr.secant[2]];
     let saturating = |t: &nhsim_contact::Traction| t.sliding || t.utilisation > SECANT_FROM_USE;
-    if saturating(&tr) && saturating(&lin.tr) && slope {
+    if saturating(&tr) && saturating(&lin.eval.tr) && slope {
         // Sliding, or saturating, at two iterates: the slope the law showed between them (a
         // 1-D secant per component), bounded by the stuck stiffness and zero. The law's own
         // secant holds its saturation fixed, and over-predicts how much a force near or on its
         // budget can still change.
         for r in 1..4 {
-            let dw = w[r] - lin.w_prev[r];
+            let dw = w[r] - lin.eval.w_prev[r];
             if dw.abs() > 1e-12 * (w[r].abs() + 1e-9) {
-                let slope = (f[r] - lin.f[r]) / dw;
+                let slope = (f[r] - lin.eval.f[r]) / dw;
                 k[r] = slope.clamp(tr.secant[r - 1].min(0.0), 0.0);
             }
         }
     }
-    lin.w_prev = w;
-    lin.f = f;
-    lin.k = k;
-    lin.trial = state;
-    lin.tr = tr;
-    lin.rolling = rolling;
-    lin.c_patch = patch.c();
-    lin.p0 = patch.p0;
+    lin.eval.w_prev = w;
+    lin.eval.f = f;
+    lin.eval.k = k;
+    lin.eval.trial = state;
+    lin.eval.tr = tr;
+    lin.eval.rolling = rolling;
+    lin.eval.c_patch = patch.c();
+    lin.eval.p0 = patch.p0;
 }
 
 #[cfg(test)]
@@ -855,9 +821,12 @@ mod tests {
                 t_lat: Vector::Y,
             }),
             delta0,
-            f: [normal, 0.3, -0.2, 2e-4],
-            w: [0.0, 1e-4, -2e-4, 5.0],
-            k: [0.0, -1e3, -1e3, -2e-5],
+            eval: Evaluation {
+                f: [normal, 0.3, -0.2, 2e-4],
+                w: [0.0, 1e-4, -2e-4, 5.0],
+                k: [0.0, -1e3, -1e3, -2e-5],
+                ..Default::default()
+            },
             spin_before: Some((1.5e-4, 4.0)),
             ..Default::default()
         };
@@ -866,22 +835,22 @@ mod tests {
         let drift = (f_last - f_before) - k * (w_last - w_before);
         let mut loaded = lin(50.0, 2e-6);
         predict(&mut loaded, &v, dt, &model);
-        assert!(loaded.f[0] > 0.0);
+        assert!(loaded.eval.f[0] > 0.0);
         assert!(
-            (loaded.f[SPIN] - (linear + drift)).abs() < 1e-18,
+            (loaded.eval.f[SPIN] - (linear + drift)).abs() < 1e-18,
             "{}",
-            loaded.f[SPIN]
+            loaded.eval.f[SPIN]
         );
-        assert_eq!(loaded.f[1], 0.3 + (-1e3) * (0.0 - 1e-4));
+        assert_eq!(loaded.eval.f[1], 0.3 + (-1e3) * (0.0 - 1e-4));
         assert_eq!(loaded.spin_before, Some((f_last, w_last)));
         let mut lifted = lin(0.0, 2e-6);
         predict(&mut lifted, &v, dt, &model);
-        assert_eq!(lifted.f[SPIN], linear);
+        assert_eq!(lifted.eval.f[SPIN], linear);
         assert_eq!(lifted.spin_before, None);
         let mut separating = lin(50.0, -1e-6);
         predict(&mut separating, &v, dt, &model);
-        assert_eq!(separating.f[0], 0.0);
-        assert_eq!(separating.f[SPIN], linear);
+        assert_eq!(separating.eval.f[0], 0.0);
+        assert_eq!(separating.eval.f[SPIN], linear);
     }
 
     /// Newton on the contacts converges to the law's own fixed point: from the same state, a
