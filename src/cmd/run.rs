@@ -306,11 +306,11 @@ pub fn print_human(s: &RunSummary) {
                         "—".into()
                     };
                     format!(
-                        "{} {:.1} N: rolling margin {margin}, gross slip {:.1} %; budget full {:.0} % of the run, μ-use {:.2} (spin included); slip ≤ {:.2e} m/s",
+                        "{} {:.1} N: rolling margin {margin}, gross slip {}; budget full {} of the run, μ-use {:.2} (spin included); slip ≤ {:.2e} m/s",
                         c.name,
                         c.max_normal_force_n,
-                        100.0 * c.gross_slip_fraction,
-                        100.0 * c.slip_fraction,
+                        percent(c.gross_slip_fraction, 1),
+                        percent(c.slip_fraction, 0),
                         c.max_traction_ratio,
                         c.max_slip_speed_mps,
                     )
@@ -323,12 +323,12 @@ pub fn print_human(s: &RunSummary) {
         }
         for m in &d.motors {
             say!(
-                "motor     {}: max |τ| {:.4} N·m of {:.2} (at limit {:.2} % of steps; speed clamped {:.1} % of commands)",
+                "motor     {}: max |τ| {:.4} N·m of {:.2} (at limit {} of steps; speed clamped {} of commands)",
                 m.name,
                 m.max_abs_torque_n_m,
                 m.torque_limit_n_m,
-                100.0 * m.torque_saturated_fraction,
-                100.0 * m.speed_clamped_fraction
+                percent(m.torque_saturated_fraction, 2),
+                percent(m.speed_clamped_fraction, 1)
             );
         }
         if let Some(r) = &d.rig {
@@ -380,5 +380,33 @@ fn log_rate_text(asked_hz: f64, step_s: f64) -> String {
         )
     } else {
         format!("at {} Hz", number(asked_hz))
+    }
+}
+
+/// A fraction as a percentage to `decimals` places; one that is not zero but would print as
+/// zero reads "< 0.01 %" (at two places), so a peak at a limit is never shown beside "0 %".
+fn percent(fraction: f64, decimals: usize) -> String {
+    let p = 100.0 * fraction;
+    let least = 10f64.powi(-(decimals as i32));
+    if p > 0.0 && p < 0.5 * least {
+        format!("< {least:.decimals$} %")
+    } else {
+        format!("{p:.decimals$} %")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::percent;
+
+    /// A fraction too small for the places shown reads as under the last place, not as zero;
+    /// zero and the rest print as they are.
+    #[test]
+    fn a_fraction_that_rounds_to_zero_reads_as_under_the_last_place() {
+        assert_eq!(percent(0.0, 2), "0.00 %");
+        assert_eq!(percent(3.0 / 84_865.0, 2), "< 0.01 %");
+        assert_eq!(percent(0.0015, 2), "0.15 %");
+        assert_eq!(percent(0.004, 0), "< 1 %");
+        assert_eq!(percent(0.5, 0), "50 %");
     }
 }
