@@ -218,7 +218,7 @@ fn newton_warm_start_lands_where_a_fresh_linearisation_does() {
 /// A chord iteration on the first solve's factorisation is kept only when it meets the same
 /// tolerance, so it changes nothing the acceptance test does not allow: paper/sim1-limits
 /// (three gears near their capacity, many contacts sliding on their budget) ends within 1e-4°
-/// of full Newton's final angles and error index (measured 8e-6° and 1.4e-5°), the rig's ratio
+/// of full Newton's final angles and error index (measured 6.3e-6° and 1.1e-5°), the rig's ratio
 /// error within 1e-8 (measured 2.4e-11), and fewer systems are factorised (were the key
 /// ignored, the counts would be equal and this would fail).
 #[test]

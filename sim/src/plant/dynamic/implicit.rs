@@ -150,6 +150,16 @@ struct ServoRow {
     clamped: Option<f64>,
 }
 
+impl ServoRow {
+    /// The limit torque, signed, when this servo is not clamped yet and its torque at iterate
+    /// `v` asks for more than the limit.
+    fn over_limit(&self, v: &DVector<f64>) -> Option<f64> {
+        let want = self.law.demand(self.target, v[self.col]);
+        let limit = self.law.torque_limit_n_m;
+        (self.clamped.is_none() && want.abs() > limit * (1.0 + 1e-9)).then(|| limit * want.signum())
+    }
+}
+
 /// The implicit stepper's workspace (kept between steps: no allocation per step).
 #[derive(Debug, Clone)]
 pub struct ImplicitStepper {
@@ -373,19 +383,20 @@ impl ImplicitStepper {
             // Once a step, past its first solve: one iteration on that solve's factorisation.
             // It is kept only if it meets the tolerance (not tried on the law when the latest
             // stiffnesses already foresee a miss); otherwise the iterate before it is restored
-            // (the contacts' evaluations, V′, the servos' limits) and Newton goes on from
+            // (the contacts' evaluations and V′) and Newton goes on from
             // there as it would have without it.
             if it > 0 && !servo_changed && !chord_tried {
                 chord_tried = true;
                 self.saved.clear();
                 self.saved.extend(self.lins.iter().map(|lin| lin.eval));
                 self.v_saved.copy_from(&self.v);
-                let clamps: [Option<f64>; 2] =
-                    std::array::from_fn(|i| servos.get(i).and_then(|s| s.clamped));
                 let foreseen = self.chord(dt, model.contact.law.mu);
                 if foreseen <= self.tolerance {
                     let worst = self.evaluate_all(false, warm, true, dt, model);
-                    if worst <= self.tolerance && !clamp_servos(servos, &self.v) {
+                    let v = &self.v;
+                    if worst <= self.tolerance
+                        && !servos.iter().any(|sv| sv.over_limit(v).is_some())
+                    {
                         return Ok(true);
                     }
                 }
@@ -393,9 +404,6 @@ impl ImplicitStepper {
                     lin.eval = *at;
                 }
                 self.v.copy_from(&self.v_saved);
-                for (sv, c) in servos.iter_mut().zip(clamps) {
-                    sv.clamped = c;
-                }
             }
             self.solve(dt, servos)?;
         }
@@ -631,10 +639,8 @@ impl Stepper for ImplicitStepper {
 fn clamp_servos(servos: &mut [ServoRow], v: &DVector<f64>) -> bool {
     let mut changed = false;
     for sv in servos.iter_mut() {
-        let want = sv.law.demand(sv.target, v[sv.col]);
-        let limit = sv.law.torque_limit_n_m;
-        if sv.clamped.is_none() && want.abs() > limit * (1.0 + 1e-9) {
-            sv.clamped = Some(limit * want.signum());
+        if let Some(t) = sv.over_limit(v) {
+            sv.clamped = Some(t);
             changed = true;
         }
     }
