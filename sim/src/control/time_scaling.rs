@@ -12,7 +12,9 @@
 //!   interpolant's own derivative, so the path stays exact; |u₁′| matches the limit to the
 //!   interpolation error.
 //!
-//! max|u₁| is taken over a grid of [`GRID`] + 1 points of the plan.
+//! The uniform reading's max|u₁| is the plan's own peak, not a grid's: a scan of [`PEAK_SCAN`]
+//! intervals, then a golden-section search on the two intervals around each of its highest
+//! local maxima ([`peak_u1`]). The saturating reading tabulates |u₁| on [`GRID`] + 1 points.
 //!
 //! A third re-timing, [`TimeScaled::profiled`], plays a speed profile from time-optimal scaling
 //! against the mechanism's limits ([`crate::control::topp`]): rest to rest, s̈ constant on each
@@ -23,8 +25,22 @@ use crate::control::polynomial::OpenLoopPlan;
 use crate::control::topp::{Profile, Timing};
 use crate::control::ControlError;
 
-/// Grid intervals used to find max|u₁| and to tabulate s(t′).
+/// Grid intervals of the saturating reading's table of s(t′).
 pub const GRID: usize = 20_000;
+
+/// Intervals of the scan that brackets the uniform reading's peak of |u₁|.
+pub const PEAK_SCAN: usize = 1000;
+
+/// Local maxima of the scan refined, the highest first (a plateau's points all count as
+/// maxima, and refining them all would cost more than the scan).
+const PEAK_CANDIDATES: usize = 4;
+
+/// Only the scan's local maxima within this fraction of its highest value are refined.
+const PEAK_CANDIDATE_BAND: f64 = 1e-2;
+
+/// The golden-section search stops when its bracket is this fraction of the plan's length:
+/// there the peak's value, flat to second order, is within about 1e-15 of itself.
+const PEAK_TOLERANCE: f64 = 1e-10;
 
 /// How a plan is slowed down to respect |u₁| ≤ u₁,max.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -64,20 +80,17 @@ enum Retiming {
 impl<P: OpenLoopPlan> TimeScaled<P> {
     /// Re-times `plan` by `scaling`.
     pub fn new(plan: P, scaling: TimeScaling) -> Result<Self, ControlError> {
-        let t_plan = plan.duration();
-        let ds = t_plan / GRID as f64;
-        let mut u1 = Vec::with_capacity(GRID + 1);
-        for k in 0..=GRID {
-            u1.push(plan.inputs(k as f64 * ds)?.u1.abs());
-        }
         let retiming = match scaling {
-            TimeScaling::Uniform { u1_max } => {
-                let peak = u1.iter().cloned().fold(0.0, f64::max);
-                Retiming::Uniform {
-                    factor: (peak / u1_max).max(1.0),
-                }
-            }
+            TimeScaling::Uniform { u1_max } => Retiming::Uniform {
+                factor: (peak_u1(&plan)? / u1_max).max(1.0),
+            },
             TimeScaling::Saturating { u1_max } => {
+                let t_plan = plan.duration();
+                let ds = t_plan / GRID as f64;
+                let mut u1 = Vec::with_capacity(GRID + 1);
+                for k in 0..=GRID {
+                    u1.push(plan.inputs(k as f64 * ds)?.u1.abs());
+                }
                 let rate: Vec<f64> = u1
                     .iter()
                     .map(|&a| if a > u1_max { u1_max / a } else { 1.0 })
@@ -148,6 +161,68 @@ impl<P: OpenLoopPlan> TimeScaled<P> {
     }
 }
 
+/// The peak of |u₁| over the plan [rad/s]: the highest of a scan of [`PEAK_SCAN`] intervals,
+/// raised by a golden-section search over the two intervals around each of the scan's
+/// [`PEAK_CANDIDATES`] highest local maxima (those within [`PEAK_CANDIDATE_BAND`] of the
+/// highest) to a bracket of [`PEAK_TOLERANCE`] of the plan's length. A peak narrower than a
+/// scan interval (T/1000) that no scan point sees is missed; the plans' |u₁| are smooth except
+/// at the chart's edge, which the plan does not reach.
+pub fn peak_u1<P: OpenLoopPlan>(plan: &P) -> Result<f64, ControlError> {
+    let t_plan = plan.duration();
+    let ds = t_plan / PEAK_SCAN as f64;
+    let at = |s: f64| plan.inputs(s).map(|u| u.u1.abs());
+    let u1 = (0..=PEAK_SCAN)
+        .map(|k| at(k as f64 * ds))
+        .collect::<Result<Vec<f64>, _>>()?;
+    let best = u1.iter().cloned().fold(0.0, f64::max);
+    let mut candidates: Vec<usize> = (0..=PEAK_SCAN)
+        .filter(|&k| {
+            let left = if k > 0 { u1[k - 1] } else { f64::NEG_INFINITY };
+            let right = if k < PEAK_SCAN {
+                u1[k + 1]
+            } else {
+                f64::NEG_INFINITY
+            };
+            u1[k] >= left && u1[k] >= right && u1[k] >= (1.0 - PEAK_CANDIDATE_BAND) * best
+        })
+        .collect();
+    candidates.sort_by(|&a, &b| u1[b].total_cmp(&u1[a]));
+    let mut peak = best;
+    for &k in candidates.iter().take(PEAK_CANDIDATES) {
+        let lo = (k.max(1) - 1) as f64 * ds;
+        let hi = ((k + 1).min(PEAK_SCAN) as f64 * ds).min(t_plan);
+        peak = peak.max(golden_max(lo, hi, PEAK_TOLERANCE * t_plan, at)?);
+    }
+    Ok(peak)
+}
+
+/// The highest value golden-section search finds for f on [lo, hi], to a bracket of `tol`.
+fn golden_max(
+    mut lo: f64,
+    mut hi: f64,
+    tol: f64,
+    f: impl Fn(f64) -> Result<f64, ControlError>,
+) -> Result<f64, ControlError> {
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+    let (mut f1, mut f2) = (f(x1)?, f(x2)?);
+    let mut best = f1.max(f2);
+    while hi - lo > tol {
+        if f1 < f2 {
+            (lo, x1, f1) = (x1, x2, f2);
+            x2 = lo + g * (hi - lo);
+            f2 = f(x2)?;
+            best = best.max(f2);
+        } else {
+            (hi, x2, f2) = (x2, x1, f1);
+            x1 = hi - g * (hi - lo);
+            f1 = f(x1)?;
+            best = best.max(f1);
+        }
+    }
+    Ok(best)
+}
+
 impl<P: OpenLoopPlan> OpenLoopPlan for TimeScaled<P> {
     fn duration(&self) -> f64 {
         match &self.retiming {
@@ -215,6 +290,46 @@ mod tests {
         assert!((ts.factor().unwrap() - 4.0).abs() < 1e-6);
         assert!((ts.duration() - 4.0 * std::f64::consts::PI).abs() < 1e-5);
         assert!((ts.inputs(2.0 * std::f64::consts::PI).unwrap().u1 - 0.25).abs() < 1e-6);
+    }
+
+    /// u₁(s) = sin(s + δ) on [0, π], its peak 1 at s = π/2 − δ, placed halfway between two
+    /// points of a 20 000-interval grid (where a grid's highest point is (π/40 000)²/2 = 3.1e-9
+    /// low) and off the scan's points.
+    struct ShiftedSine;
+    impl OpenLoopPlan for ShiftedSine {
+        fn duration(&self) -> f64 {
+            std::f64::consts::PI
+        }
+        fn inputs(&self, t: f64) -> Result<Command, ControlError> {
+            let peak_at = 8000.5 * std::f64::consts::PI / 20_000.0;
+            Ok(Command {
+                u1: (t + std::f64::consts::FRAC_PI_2 - peak_at).sin(),
+                u2: 1.0,
+            })
+        }
+    }
+
+    #[test]
+    fn the_uniform_factor_is_the_plans_own_peak() {
+        let ts = TimeScaled::new(ShiftedSine, TimeScaling::Uniform { u1_max: 0.5 }).unwrap();
+        let peak = ts.factor().unwrap() * 0.5;
+        assert!((peak - 1.0).abs() < 1e-13, "peak {peak}");
+        // Two peaks of nearly the same height: the higher one, wherever the scan puts it.
+        struct TwoPeaks;
+        impl OpenLoopPlan for TwoPeaks {
+            fn duration(&self) -> f64 {
+                10.0
+            }
+            fn inputs(&self, t: f64) -> Result<Command, ControlError> {
+                let bump = |c: f64, h: f64| h * (-4.0 * (t - c) * (t - c)).exp();
+                Ok(Command {
+                    u1: bump(2.00037, 1.0) + bump(7.00071, 1.0 + 1e-9),
+                    u2: 1.0,
+                })
+            }
+        }
+        let peak = peak_u1(&TwoPeaks).unwrap();
+        assert!((peak - (1.0 + 1e-9)).abs() < 1e-13, "peak {peak}");
     }
 
     #[test]
