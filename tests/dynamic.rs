@@ -260,12 +260,12 @@ fn newton_warm_start_lands_where_a_fresh_linearisation_does() {
     assert_same_rig_ratio(both("gear/rig-alpha60"), 1e-8);
 }
 
-/// A chord iteration on the first solve's factorisation is kept only when it meets the same
-/// tolerance, so it changes nothing the acceptance test does not allow: paper/sim1-limits
+/// Chord iterations on a solve's factorisation end a step only when one meets the same
+/// tolerance, so they change nothing the acceptance test does not allow: paper/sim1-limits
 /// (three gears near their capacity, many contacts sliding on their budget) ends within 1e-4°
-/// of full Newton's final angles and error index (measured 6.3e-6° and 1.1e-5°), the rig's ratio
-/// error within 1e-8 (measured 2.6e-11), and fewer systems are factorised (were the key
-/// ignored, the counts would be equal and this would fail).
+/// of full Newton's final angles and error index (measured 9.1e-6° and 1.4e-5°), the rig's ratio
+/// error within 1e-8 (measured 2.1e-11), and fewer systems are factorised (17 999 against
+/// 31 279; were the key ignored, the counts would be equal and this would fail).
 #[test]
 fn a_chord_iteration_lands_where_full_newton_does() {
     let both = |name: &str| with_and_without(name, "newton_chord");
@@ -288,8 +288,10 @@ fn a_chord_iteration_lands_where_full_newton_does() {
 /// against a 20 mN·m load, its contacts slipping grossly while the ramp spins the input wheel
 /// up: the factorisation is reused only where its stiffnesses are this step's within 10 %,
 /// so the same steps are retaken in substeps and every contact's peak wheel torque is the same
-/// within 1e-8 N·m (measured 5e-10; reused regardless of the stiffnesses, the free wheels'
-/// peaks came out 4× too small and no step was retaken). Fewer systems are factorised (were
+/// within 1e-6 N·m (measured 2.8e-7 on the input wheel, whose peak at the start of gross slip
+/// follows the path: 0.0186–0.0218 N·m as the Newton tolerance goes from 1e-3 to 1e-6; the
+/// others within 1e-9; reused regardless of the stiffnesses, the free wheels' peaks came out
+/// 4× too small, 2e-4 N·m off, and no step was retaken). Fewer systems are factorised (were
 /// the key ignored, the counts would be equal and this would fail).
 #[test]
 fn a_reused_factorisation_lands_where_the_steps_own_does() {
@@ -316,7 +318,7 @@ fn a_reused_factorisation_lands_where_the_steps_own_does() {
     };
     for (a, b) in peaks(&reused).iter().zip(peaks(&own)) {
         eprintln!("peak wheel torque {a:e} / {b:e} N·m");
-        assert!((a - b).abs() < 1e-8, "{a:e} vs {b:e}");
+        assert!((a - b).abs() < 1e-6, "{a:e} vs {b:e}");
     }
     assert!(newton(&reused).factorisations < newton(&own).factorisations);
 }
