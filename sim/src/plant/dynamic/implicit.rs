@@ -429,12 +429,12 @@ impl ImplicitStepper {
             lin.w_next = None;
         }
         let warm = model.params.newton_warm_start && self.warm_dt == Some(dt);
-        // Whether the chord iterations on the latest factorisation are still to be tried.
+        // Whether the chord iterations on the latest factorisation, this step's own, are
+        // still to be tried (none before the step's first: a reused one is an earlier
+        // step's).
         let mut chord_ready = false;
         let mut reuse = warm && model.params.newton_reuse && self.factored_dt == Some(dt);
         let mut reused = false;
-        // The factorisation is an earlier step's (from the reuse until this step's first solve).
-        let mut stale = false;
         for it in 0.. {
             let slope = it > 1 || (it == 1 && !warm);
             let worst = self.evaluate_all(it == 0, warm, slope, dt, model);
@@ -455,7 +455,6 @@ impl ImplicitStepper {
                 reuse = false;
                 if self.reuse(dt, servos, model.contact.law.mu) {
                     reused = true;
-                    stale = true;
                     continue;
                 }
             }
@@ -465,7 +464,7 @@ impl ImplicitStepper {
             // CHORD_CONTRACTION of the one before (the law is not evaluated where the latest
             // stiffnesses already foresee neither). Otherwise the iterate before it is
             // restored (the contacts' evaluations and V′) and Newton factorises about it.
-            if it > 0 && !servo_changed && chord_ready && !stale {
+            if it > 0 && !servo_changed && chord_ready {
                 let mut before = worst;
                 for chord in 1..=CHORD_ITERATIONS {
                     self.saved.clear();
@@ -495,7 +494,6 @@ impl ImplicitStepper {
                 }
             }
             self.solve(dt, servos)?;
-            stale = false;
             chord_ready = model.params.newton_chord;
         }
         unreachable!("the loop returns")
