@@ -297,10 +297,9 @@ pub struct DynamicSpec {
     /// with (default true; false: linearise afresh at the step's start, one law evaluation
     /// more per contact and step, for comparison).
     pub newton_warm_start: Option<bool>,
-    /// When a Newton solve misses the tolerance, try up to two iterations on that solve's
-    /// factorisation (chord iterations), accepted if one meets the tolerance and kept for the
-    /// next only if it halved the worst mismatch (default true; false: assemble and factorise
-    /// the system at every iteration, for comparison).
+    /// When a Newton solve misses the tolerance, try one iteration on that solve's
+    /// factorisation (a chord iteration), kept only if it meets the tolerance (default true;
+    /// false: assemble and factorise the system at every iteration, for comparison).
     pub newton_chord: Option<bool>,
     /// Start a warm step's first solve on an earlier step's factorisation, refined against
     /// this step's system by residual iterations (default true; false: assemble and factorise

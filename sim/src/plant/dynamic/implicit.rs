@@ -27,12 +27,11 @@
 //!    on the gears with a Schur complement on the joint rates ([`super::chain_solve`]); the
 //!    contacts are evaluated again at V′, and the step is accepted when every force is within
 //!    `newton_tolerance` of its linear prediction, otherwise linearised there and solved again.
-//!    When a solve misses, up to two chord iterations are tried on its factorisation: the
-//!    momentum balance's residual is then the contacts' forces less their predictions,
-//!    r = dt Σ Jᵀ (f − f_pred), so V″ = V′ + A⁻¹ r needs no assembly and no factorisation. One
-//!    that meets the tolerance is accepted; one that misses is kept (and the second tried
-//!    from it) only if it halved the worst mismatch; otherwise the iterate before it is
-//!    restored and the system assembled and factorised about it.
+//!    When a solve misses, one chord iteration is tried on its factorisation: the momentum
+//!    balance's residual is then the contacts' forces less their predictions,
+//!    r = dt Σ Jᵀ (f − f_pred), so V″ = V′ + A⁻¹ r needs no assembly and no factorisation. It
+//!    is kept if it meets the tolerance; otherwise the iterate before it is restored and the
+//!    system assembled and factorised again, exactly as without it.
 //!    A step that follows a converged step of the same length starts from the linear model
 //!    that step was accepted with (each contact's traction f + K (w − w_last), the spin
 //!    torque with the drift the last step showed; the normal force, cheap, is evaluated): the
@@ -86,11 +85,6 @@ const REUSE_SETTLED: f64 = 0.1;
 /// The largest relative difference between a contact's stiffness in the current linear model
 /// and in the factorisation that is reused.
 const REUSE_STIFFNESS: f64 = 0.1;
-/// Chord iterations on one factorisation at most.
-const CHORD_ITERATIONS: usize = 2;
-/// A chord iterate that misses the tolerance is kept (and the next chord tried from it) only
-/// if its worst mismatch is within this fraction of the one before it.
-const CHORD_CONTRACTION: f64 = 0.5;
 /// Which servos were clamped (at most two: the input wheel's, joint 1's).
 type ServoSet = [bool; 2];
 
@@ -458,40 +452,32 @@ impl ImplicitStepper {
                     continue;
                 }
             }
-            // After each of the step's own factorisations: up to CHORD_ITERATIONS iterations
-            // on it. One that meets the tolerance is accepted; one that misses is kept, and
-            // the next tried from it, only if it brought the worst mismatch within
-            // CHORD_CONTRACTION of the one before (the law is not evaluated where the latest
-            // stiffnesses already foresee neither). Otherwise the iterate before it is
-            // restored (the contacts' evaluations and V′) and Newton factorises about it.
+            // After each of the step's own factorisations: one iteration on it. It is kept
+            // only if it meets the tolerance (not tried on the law when the latest stiffnesses
+            // already foresee a miss); otherwise the iterate before it is restored (the
+            // contacts' evaluations and V′) and Newton factorises about that iterate as it
+            // would have without it. (Keeping a chord iterate that only halved the mismatch,
+            // to try another from it, left experiment A at a 1e-6 tolerance with 363 steps at
+            // Newton's limit instead of 68, and E 0.187° instead of 0.138°.)
             if it > 0 && !servo_changed && chord_ready {
-                let mut before = worst;
-                for chord in 1..=CHORD_ITERATIONS {
-                    self.saved.clear();
-                    self.saved.extend(self.lins.iter().map(|lin| lin.eval));
-                    self.v_saved.copy_from(&self.v);
-                    let foreseen = self.chord(dt, model.contact.law.mu);
-                    let contracting = CHORD_CONTRACTION * before;
-                    if foreseen <= self.tolerance.max(contracting) {
-                        let worst = self.evaluate_all(false, warm, true, dt, model);
-                        let v = &self.v;
-                        if worst <= self.tolerance
-                            && !servos.iter().any(|sv| sv.over_limit(v).is_some())
-                        {
-                            return Ok(true);
-                        }
-                        if chord < CHORD_ITERATIONS && worst <= contracting {
-                            before = worst;
-                            continue;
-                        }
+                self.saved.clear();
+                self.saved.extend(self.lins.iter().map(|lin| lin.eval));
+                self.v_saved.copy_from(&self.v);
+                let foreseen = self.chord(dt, model.contact.law.mu);
+                if foreseen <= self.tolerance {
+                    let worst = self.evaluate_all(false, warm, true, dt, model);
+                    let v = &self.v;
+                    if worst <= self.tolerance
+                        && !servos.iter().any(|sv| sv.over_limit(v).is_some())
+                    {
+                        return Ok(true);
                     }
-                    for (lin, at) in self.lins.iter_mut().zip(&self.saved) {
-                        lin.eval = *at;
-                        lin.w_next = None;
-                    }
-                    self.v.copy_from(&self.v_saved);
-                    break;
                 }
+                for (lin, at) in self.lins.iter_mut().zip(&self.saved) {
+                    lin.eval = *at;
+                    lin.w_next = None;
+                }
+                self.v.copy_from(&self.v_saved);
             }
             self.solve(dt, servos)?;
             chord_ready = model.params.newton_chord;

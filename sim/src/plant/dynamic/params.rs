@@ -215,11 +215,10 @@ pub struct DynamicParams {
     /// starts its Newton iterations from the linear model that step was accepted with
     /// (false: from the law evaluated afresh at the step's start).
     pub newton_warm_start: bool,
-    /// [`Integrator::Implicit`]: when a solve misses the tolerance, try up to two iterations
-    /// on that solve's factorisation (chord iterations on the contacts' force residual) before
-    /// assembling and factorising again; one is accepted if it meets the tolerance and kept
-    /// for the next only if it halved the worst mismatch (false: assemble and factorise at
-    /// every iteration).
+    /// [`Integrator::Implicit`]: when a solve misses the tolerance, try one iteration on that
+    /// solve's factorisation (a chord iteration on the contacts' force residual) before
+    /// assembling and factorising again; it is kept only if it meets the tolerance (false:
+    /// assemble and factorise at every iteration).
     pub newton_chord: bool,
     /// [`Integrator::Implicit`]: a warm step (see `newton_warm_start`) first solves its linear
     /// model on the factorisation of an earlier step of the same length, refined by up to
