@@ -265,7 +265,10 @@ fn newton_warm_start_lands_where_a_fresh_linearisation_does() {
 /// (three gears near their capacity, many contacts sliding on their budget) ends within 1e-4°
 /// of full Newton's final angles and error index (measured 9.1e-6° and 1.6e-5°), the rig's ratio
 /// error within 1e-8 (measured 2.1e-11), and fewer systems are factorised (19 060 against
-/// 31 279; were the key ignored, the counts would be equal and this would fail).
+/// 31 279; were the key ignored, the counts would be equal and this would fail). At a Newton
+/// tolerance of 1e-5 experiment A, too, lands within 1e-4° of full Newton's final angles
+/// (measured 3.8e-5°): keeping chord iterates that only halved the mismatch, which passes at
+/// the default tolerance, put θ₂ 0.155° off there.
 #[test]
 fn a_chord_iteration_lands_where_full_newton_does() {
     let both = |name: &str| with_and_without(name, "newton_chord");
@@ -277,6 +280,15 @@ fn a_chord_iteration_lands_where_full_newton_does() {
         "the chord iteration did not act"
     );
     assert_same_rig_ratio(both("gear/rig-alpha60"), 1e-8);
+    let tight = |chord: bool| {
+        run_with(
+            "paper/expA-dynamic",
+            &format!("newton_tolerance = 1e-5\nnewton_chord = {chord}"),
+        )
+    };
+    let (chord, full) = (tight(true), tight(false));
+    assert_same_landing(&chord, &full, 1e-4);
+    assert!(newton(&chord).factorisations < newton(&full).factorisations);
 }
 
 /// A warm step that solves its linear model on an earlier step's factorisation, refined
