@@ -423,9 +423,8 @@ impl ImplicitStepper {
             lin.w_next = None;
         }
         let warm = model.params.newton_warm_start && self.warm_dt == Some(dt);
-        // Whether the chord iterations on the latest factorisation, this step's own, are
-        // still to be tried (none before the step's first: a reused one is an earlier
-        // step's).
+        // Whether the chord iteration on the latest factorisation, this step's own, is still
+        // to be tried (none before the step's first: a reused one is an earlier step's).
         let mut chord_ready = false;
         let mut reuse = warm && model.params.newton_reuse && self.factored_dt == Some(dt);
         let mut reused = false;
