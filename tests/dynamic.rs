@@ -30,10 +30,26 @@ fn run_with(name: &str, keys: &str) -> RunSummary {
 
 /// The scene run with a `[dynamic]` switch on and off.
 fn with_and_without(name: &str, key: &str) -> (RunSummary, RunSummary) {
+    with_and_without_beside(name, key, "")
+}
+
+/// [`with_and_without`] with further `[dynamic]` keys set in both runs.
+fn with_and_without_beside(name: &str, key: &str, keys: &str) -> (RunSummary, RunSummary) {
     (
-        run_with(name, &format!("{key} = true")),
-        run_with(name, &format!("{key} = false")),
+        run_with(name, &format!("{keys}\n{key} = true")),
+        run_with(name, &format!("{keys}\n{key} = false")),
     )
+}
+
+/// A Newton shortcut switched on against off: the same final angles and error index within
+/// 1e-4°, on fewer factorised systems (were the switch ignored, the counts would be equal).
+fn assert_lands_on_fewer_factorisations(on: &RunSummary, off: &RunSummary, what: &str) {
+    assert_same_landing(on, off, 1e-4);
+    assert!((on.error_index_deg - off.error_index_deg).abs() < 1e-4);
+    assert!(
+        newton(on).factorisations < newton(off).factorisations,
+        "{what} did not act"
+    );
 }
 
 /// The implicit integrator's Newton report.
@@ -266,29 +282,21 @@ fn newton_warm_start_lands_where_a_fresh_linearisation_does() {
 /// of full Newton's final angles and error index (measured 9.1e-6° and 1.6e-5°), the rig's ratio
 /// error within 1e-8 (measured 2.1e-11), and fewer systems are factorised (19 060 against
 /// 31 279; were the key ignored, the counts would be equal and this would fail). At a Newton
-/// tolerance of 1e-5 experiment A, too, lands within 1e-4° of full Newton's final angles
-/// (measured 3.8e-5°): keeping chord iterates that only halved the mismatch, which passes at
+/// tolerance of 1e-5 experiment A, too, lands within 1e-4° of full Newton's final angles and
+/// error index (measured 3.8e-5° and 4.9e-5°): keeping chord iterates that only halved the mismatch, which passes at
 /// the default tolerance, put θ₂ 0.155° off there.
 #[test]
 fn a_chord_iteration_lands_where_full_newton_does() {
     let both = |name: &str| with_and_without(name, "newton_chord");
     let (chord, full) = both("paper/sim1-limits");
-    assert_same_landing(&chord, &full, 1e-4);
-    assert!((chord.error_index_deg - full.error_index_deg).abs() < 1e-4);
-    assert!(
-        newton(&chord).factorisations < newton(&full).factorisations,
-        "the chord iteration did not act"
-    );
+    assert_lands_on_fewer_factorisations(&chord, &full, "the chord iteration");
     assert_same_rig_ratio(both("gear/rig-alpha60"), 1e-8);
-    let tight = |chord: bool| {
-        run_with(
-            "paper/expA-dynamic",
-            &format!("newton_tolerance = 1e-5\nnewton_chord = {chord}"),
-        )
-    };
-    let (chord, full) = (tight(true), tight(false));
-    assert_same_landing(&chord, &full, 1e-4);
-    assert!(newton(&chord).factorisations < newton(&full).factorisations);
+    let (chord, full) = with_and_without_beside(
+        "paper/expA-dynamic",
+        "newton_chord",
+        "newton_tolerance = 1e-5",
+    );
+    assert_lands_on_fewer_factorisations(&chord, &full, "the chord iteration at 1e-5");
 }
 
 /// A warm step that solves its linear model on an earlier step's factorisation, refined
@@ -309,12 +317,7 @@ fn a_chord_iteration_lands_where_full_newton_does() {
 fn a_reused_factorisation_lands_where_the_steps_own_does() {
     let both = |name: &str| with_and_without(name, "newton_reuse");
     let (reused, own) = both("paper/expA-dynamic");
-    assert_same_landing(&reused, &own, 1e-4);
-    assert!((reused.error_index_deg - own.error_index_deg).abs() < 1e-4);
-    assert!(
-        newton(&reused).factorisations < newton(&own).factorisations,
-        "the factorisation was not reused"
-    );
+    assert_lands_on_fewer_factorisations(&reused, &own, "the reuse");
     let (reused, own) = both("gear/rig-loaded");
     assert_eq!(
         newton(&reused).substepped_steps,
