@@ -1218,6 +1218,45 @@ mod tests {
         }
     }
 
+    /// Between the two ends, rigid full slip on a flat rim's ellipse divides the budget between
+    /// force and moment as Coulomb's does: sliding along x or y at a creepage of 0.5 (where
+    /// elasticity no longer counts) with spin at κ = φc/ξ = 0.3 … 3, the law's m/f (m = M/M_s,
+    /// f = F/μN) is within 3 % of Coulomb's over the patch (measured: 2.1 %, at κ = 0.6 along
+    /// x, between the map's points). With the circle's form of the flow weight between the
+    /// same ends it was 4.6× low along x and 18 % high along y at κ = 1.5.
+    #[test]
+    fn full_slip_on_an_ellipse_divides_the_budget_as_coulomb() {
+        let s = Material::suj2();
+        let m = ContactModuli::new(&s, &s);
+        let h = HertzContact::new(
+            1.0 / 0.019 + 1.0 / 0.010,
+            1.0 / 0.019,
+            m.e_star,
+            crate::hertz::HertzMethod::Exact,
+        );
+        let patch = h.patch(50.0);
+        let mut law = TractionLaw::new(0.1, m, 3.0 * PI / 16.0);
+        law.shape_to_patch(patch.a_x, patch.a_y, 0.3);
+        let (mu_n, c) = (law.mu * 50.0, patch.c());
+        for d in [[1.0, 0.0], [0.0, 1.0]] {
+            for kappa in [0.3, 0.6, 1.0, 1.5, 2.0, 3.0] {
+                let slide = 0.5;
+                let t = steady_at(&law, &patch, slide * d[0], slide * d[1], kappa * slide / c);
+                assert!(t.sliding);
+                let f = -(t.force[0] * d[0] + t.force[1] * d[1]) / mu_n;
+                let mz = -t.spin_torque / (law.spin_coeff * mu_n * c);
+                let (fc, mc) =
+                    crate::contensou::full_slip_on_a_grid(patch.a_x, patch.a_y, d, kappa, 600);
+                assert!(
+                    ((mz / f) / (mc / fc) - 1.0).abs() < 0.03,
+                    "{d:?}, κ {kappa}: m/f {} against Coulomb's {}",
+                    mz / f,
+                    mc / fc
+                );
+            }
+        }
+    }
+
     /// Without spin the capacity at a creepage far past the linear range is Coulomb's μN; spin
     /// takes part of the budget and lowers it; the steady state is the long-run limit of steps.
     #[test]

@@ -33,9 +33,9 @@ fn the_runtime_law_stays_near_fastsim() {
 
 /// Flat rims' elliptical patch (a/b = 0.49, short along the rolling direction). The law's
 /// partial-slip fits are the circle's; here spin saturates differently and the target is not
-/// met: measured worst gaps 0.122 μN in Fₓ, 0.228 μN in F_y and 0.261 μNc in M_z, all in
-/// partial slip under spin between 10 and 30 rad/m (docs/contact.md). The bounds hold those, a
-/// little above.
+/// met in F_y and M_z: measured worst gaps 0.100 μN in Fₓ (120 N, ξ = 3e-3, η = −6e-4, φ = 15
+/// rad/m), 0.195 μN in F_y and 0.239 μNc in M_z, all in partial slip under spin between 10
+/// and 30 rad/m (docs/contact.md). The bounds hold those, a little above.
 #[test]
 fn on_flat_rims_the_gap_is_larger_and_bounded() {
     let (law, m) = law();
@@ -46,7 +46,7 @@ fn on_flat_rims_the_gap_is_larger_and_bounded() {
         HertzMethod::Exact,
     );
     let [fx, fy, mz] = law_agreement(&law, |n| h.patch(n), 0.3);
-    assert!(fx.gap < 0.14, "Fx: {fx:?}");
-    assert!(fy.gap < 0.24, "Fy: {fy:?}");
-    assert!(mz.gap < 0.27, "Mz: {mz:?}");
+    assert!(fx.gap < 0.11, "Fx: {fx:?}");
+    assert!(fy.gap < 0.21, "Fy: {fy:?}");
+    assert!(mz.gap < 0.25, "Mz: {mz:?}");
 }
