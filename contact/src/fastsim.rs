@@ -212,6 +212,15 @@ pub struct Gap {
     pub fastsim: f64,
 }
 
+/// How far the runtime law's steady state is from FASTSIM over [`AGREEMENT_GRID`] on the
+/// crowned rim's circular patch (ball 19 mm, wheel and crown 10 mm, SUJ2, μ = 0.1): the worst
+/// gap of Fₓ, F_y (in μN) and M_z (in μNc), rounded up to two places — the figure the command
+/// line quotes. `contact/tests/law_against_fastsim.rs` holds the measurement to it.
+pub const CROWNED_RIM_AGREEMENT: f64 = 0.10;
+
+/// [`CROWNED_RIM_AGREEMENT`] on a flat rim's ellipse (the same wheel without its crown).
+pub const FLAT_RIM_AGREEMENT: f64 = 0.24;
+
 /// The gears' operating range of creepages for [`law_agreement`]: ξ and |η| from the linear
 /// range to several times saturation, φ up to tan 85°/R for a ball of 16 mm radius, at 20, 50,
 /// 120 N. η takes both signs (lateral creep with or against the force spin drives); ξ and φ

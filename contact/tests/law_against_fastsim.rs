@@ -3,7 +3,7 @@
 //! saturation (η of both signs), φ up to 700 rad/m (spin-saturated output wheels at α = 85°),
 //! 20–120 N.
 
-use nhsim_contact::fastsim::law_agreement;
+use nhsim_contact::fastsim::{law_agreement, Gap, CROWNED_RIM_AGREEMENT, FLAT_RIM_AGREEMENT};
 use nhsim_contact::hertz::{HertzContact, HertzMethod};
 use nhsim_contact::material::{ContactModuli, Material};
 use nhsim_contact::traction::TractionLaw;
@@ -29,6 +29,16 @@ fn the_runtime_law_stays_near_fastsim() {
     assert!(fx.gap < 0.07, "Fx: {fx:?}");
     assert!(fy.gap < 0.10, "Fy: {fy:?}");
     assert!(mz.gap < 0.10, "Mz: {mz:?}");
+    assert_quoted(CROWNED_RIM_AGREEMENT, [fx, fy, mz]);
+}
+
+/// The figure the command line quotes is the worst gap rounded up to two places.
+fn assert_quoted(quoted: f64, gaps: [Gap; 3]) {
+    let worst = gaps.iter().map(|g| g.gap).fold(0.0, f64::max);
+    assert!(
+        worst <= quoted && worst > quoted - 0.01,
+        "worst gap {worst} against the quoted {quoted}"
+    );
 }
 
 /// Flat rims' elliptical patch (a/b = 0.49, short along the rolling direction). The law's
@@ -49,4 +59,5 @@ fn on_flat_rims_the_gap_is_larger_and_bounded() {
     assert!(fx.gap < 0.11, "Fx: {fx:?}");
     assert!(fy.gap < 0.21, "Fy: {fy:?}");
     assert!(mz.gap < 0.25, "Mz: {mz:?}");
+    assert_quoted(FLAT_RIM_AGREEMENT, [fx, fy, mz]);
 }

@@ -7,6 +7,7 @@ use crate::output::{write_atomic, RunProgress, TraceWriter};
 use crate::plot::PlotRecorder;
 use crate::Failure;
 use anyhow::{anyhow, Context};
+use nhsim_contact::fastsim::{CROWNED_RIM_AGREEMENT, FLAT_RIM_AGREEMENT};
 use nhsim_contact::text::number;
 use nhsim_contact::RimProfile;
 use nhsim_scenes::schema::PlantKind;
@@ -223,14 +224,17 @@ fn list(v: &[f64]) -> String {
 }
 
 /// A note before a run of gears with flat rims on the dynamic plant: its traction law meets
-/// FASTSIM in steady state within 0.10 of the friction budget on the crowned rim's circular
-/// patch, and on a flat rim's ellipse only within about 0.24, in partial slip under spin
-/// (docs/contact.md, "The runtime law against FASTSIM").
-fn flat_rim_note(scene: &Scene, plant: PlantKind) -> Option<&'static str> {
+/// FASTSIM in steady state within [`CROWNED_RIM_AGREEMENT`] of the friction budget on the
+/// crowned rim's circular patch, and on a flat rim's ellipse only within
+/// [`FLAT_RIM_AGREEMENT`], in partial slip under spin (docs/contact.md, "The runtime law
+/// against FASTSIM").
+fn flat_rim_note(scene: &Scene, plant: PlantKind) -> Option<String> {
     let flat = matches!(scene.model.params.gear.rim, RimProfile::Flat);
-    (plant == PlantKind::Dynamic && flat).then_some(
-        "note: flat rims: the traction law agrees with FASTSIM within 0.10 μN on a crowned rim's circular patch, on a flat rim's ellipse only within about 0.24 μN (partial slip under spin); read a flat-rim gear's ratio error beside its FASTSIM reference: `cargo run --release --example rig_reference -- --flat` (docs/contact.md)",
-    )
+    (plant == PlantKind::Dynamic && flat).then(|| {
+        format!(
+            "note: flat rims: the traction law agrees with FASTSIM within {CROWNED_RIM_AGREEMENT:.2} μN on a crowned rim's circular patch, on a flat rim's ellipse only within about {FLAT_RIM_AGREEMENT:.2} μN (partial slip under spin); read a flat-rim gear's ratio error beside its FASTSIM reference: `cargo run --release --example rig_reference -- --flat` (docs/contact.md)"
+        )
+    })
 }
 
 /// The short human summary.
@@ -413,7 +417,7 @@ fn percent(fraction: f64, decimals: usize) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::{flat_rim_note, percent};
+    use super::{flat_rim_note, percent, FLAT_RIM_AGREEMENT};
     use nhsim_scenes::schema::PlantKind;
     use nhsim_scenes::{read_source, Scene};
 
@@ -433,7 +437,7 @@ mod tests {
         let flat = Scene::parse("rig", "rig.toml", &flat_text).unwrap();
         let line = flat_rim_note(&flat, PlantKind::Dynamic).unwrap();
         assert!(
-            line.contains("0.24 μN") && line.contains("--flat"),
+            line.contains(&format!("{FLAT_RIM_AGREEMENT:.2} μN")) && line.contains("--flat"),
             "{line}"
         );
         assert_eq!(flat_rim_note(&flat, PlantKind::Kinematic), None);
