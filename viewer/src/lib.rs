@@ -194,6 +194,8 @@ impl RerunLogger {
         let (rec, storage) = match sink {
             Sink::File(p) => (b.save(p).map_err(e)?, None),
             Sink::Connect(url) => {
+                // Probed again though [`Sink::check`] did before the run's planning: a viewer
+                // closed since then would take the stream silently.
                 let url = reach(url.as_deref())?;
                 (b.connect_grpc_opts(url).map_err(e)?, None)
             }
