@@ -65,8 +65,9 @@ pub struct CoulombMap {
 }
 
 impl CoulombMap {
-    /// The ratios κ = ωc/v tabulated between the ends: geometric, where share runs from
-    /// 1 − 1e-4 to 1e-4 on the patches of Kalker's table with a/b ≥ 0.1.
+    /// The ratios κ = ωc/v tabulated between the ends: geometric, over which share runs from
+    /// within 1e-3 of 1 to within 1e-3 of 0 on patches from a/b = 0.1 to 10 (tested; on a
+    /// fine grid, from 1 − 3e-4 to 2e-4).
     pub const KAPPA_RANGE: (f64, f64) = (1e-2, 1e2);
 
     /// The map of the Hertz ellipse aₓ, a_y, with its ends e₀, e₁ per axis, on `q`.
@@ -82,9 +83,16 @@ impl CoulombMap {
                 let (f, m) = full_slip(q, c, s, d, kappa);
                 let sh = f * f / (f * f + m * m);
                 let beta = kappa * f / (m * s);
-                points.push((sh, (beta - e0[axis]) / (e1[axis] - e0[axis])));
+                let hh = (beta - e0[axis]) / (e1[axis] - e0[axis]);
+                // Only points strictly between the ends: a patch so slender that the force or
+                // the moment underflows at a ratio, or whose ends coincide, keeps the others
+                // (the table is padded with the sliding end).
+                if sh > 0.0 && sh < 1.0 && hh.is_finite() {
+                    points.push((sh, hh));
+                }
             }
             points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            points.resize(MAP_POINTS, (1.0, 1.0));
             for (i, (sh, hh)) in points.into_iter().enumerate() {
                 share[axis][i] = sh;
                 h[axis][i] = hh;
@@ -279,6 +287,25 @@ mod tests {
         );
         // A patch short along x meets sliding along x with less of the spin's moment.
         assert!(w.slip_end[0] > 5.0 && w.slip_end[1] < 5.0, "{w:?}");
+    }
+
+    /// The map's ratios reach from next to the sliding end to next to the spin end, both ways
+    /// on slender patches: its interior points span share within 1e-3 of 0 and of 1 along both
+    /// axes at a/b = 0.1 and 10, and h is finite and rises from 0 to above 0.9 over them.
+    #[test]
+    fn the_map_spans_both_ends_on_slender_patches() {
+        for (ax, ay) in [(0.1, 1.0), (1.0, 0.1)] {
+            let map = FlowWeights::for_patch(ax, ay)
+                .map
+                .expect("an ellipse has a map");
+            for axis in 0..2 {
+                let (sh, h) = (&map.share[axis], &map.h[axis]);
+                assert!(sh[1] < 1e-3 && sh[MAP_POINTS - 2] > 1.0 - 1e-3, "{sh:?}");
+                assert!(sh.windows(2).all(|w| w[0] <= w[1]), "{sh:?}");
+                assert!(h.iter().all(|x| x.is_finite()), "{h:?}");
+                assert!(h[1] < 0.1 && h[MAP_POINTS - 2] > 0.9, "{h:?}");
+            }
+        }
     }
 
     /// On the circle the law's form β = s²(2 + 3 share²) follows Coulomb's exact map within
