@@ -7,7 +7,9 @@
 //! (about 40 lines): no optimiser is among the project's dependencies, and a derivative-free
 //! simplex suits a worst-case objective.
 //!
-//! `cargo run --release -p nhsim-contact --example fit_spin_saturation` (a few seconds)
+//! `cargo run --release -p nhsim-contact --example fit_spin_saturation` (a few seconds);
+//! `-- --flat` fits on the same wheel's flat rim instead (its ellipse, a/b ≈ 0.49), to show how
+//! far the three parameters alone can bring that patch.
 use nhsim_contact::fastsim::{agreement_points, worst_gaps, AgreementPoint};
 use nhsim_contact::{ContactModuli, HertzContact, Material, SpinSaturation, TractionLaw};
 
@@ -31,7 +33,16 @@ fn gaps(points: &[AgreementPoint], fit: SpinSaturation) -> ([f64; 3], f64) {
 fn main() {
     let s = Material::suj2();
     let m = ContactModuli::new(&s, &s);
-    let h = HertzContact::circular(1.0 / (1.0 / 0.019 + 1.0 / 0.010), m.e_star);
+    let h = if std::env::args().any(|a| a == "--flat") {
+        HertzContact::new(
+            1.0 / 0.019 + 1.0 / 0.010,
+            1.0 / 0.019,
+            m.e_star,
+            nhsim_contact::hertz::HertzMethod::Exact,
+        )
+    } else {
+        HertzContact::circular(1.0 / (1.0 / 0.019 + 1.0 / 0.010), m.e_star)
+    };
     let law = TractionLaw::new(0.1, m, 3.0 * std::f64::consts::PI / 16.0);
     let points = agreement_points(&law, |n| h.patch(n), 0.3);
     let fit_of = |x: &[f64; 3]| SpinSaturation {
