@@ -837,6 +837,22 @@ mod tests {
         (law, h.patch(n))
     }
 
+    /// The same wheel with a flat rim: the law shaped to its ellipse (aₓ/a_y ≈ 0.49) at `n`.
+    fn setup_flat(n: f64) -> (TractionLaw, Patch) {
+        let s = Material::suj2();
+        let m = ContactModuli::new(&s, &s);
+        let h = HertzContact::new(
+            1.0 / 0.019 + 1.0 / 0.010,
+            1.0 / 0.019,
+            m.e_star,
+            crate::hertz::HertzMethod::Exact,
+        );
+        let patch = h.patch(n);
+        let mut law = TractionLaw::new(0.1, m, 3.0 * std::f64::consts::PI / 16.0);
+        law.shape_to_patch(patch.a_x, patch.a_y, 0.3);
+        (law, patch)
+    }
+
     #[test]
     fn secant_of_a_stuck_step_is_its_derivative() {
         let (mut law, patch) = setup(50.0);
@@ -1171,19 +1187,9 @@ mod tests {
     /// With the circle's weights the moments would be off by the factors 2.0 and 0.49.
     #[test]
     fn full_slip_on_an_ellipse_meets_contensou_in_both_directions() {
-        let s = Material::suj2();
-        let m = ContactModuli::new(&s, &s);
-        let h = HertzContact::new(
-            1.0 / 0.019 + 1.0 / 0.010,
-            1.0 / 0.019,
-            m.e_star,
-            crate::hertz::HertzMethod::Exact,
-        );
-        let patch = h.patch(50.0);
+        let (law, patch) = setup_flat(50.0);
         let (ax, ay) = (patch.a_x, patch.a_y);
         assert!((ax / ay - 0.49).abs() < 0.01, "a/b = {}", ax / ay);
-        let mut law = TractionLaw::new(0.1, m, 3.0 * PI / 16.0);
-        law.shape_to_patch(ax, ay, 0.3);
         let mu_n = law.mu * 50.0;
         let q = crate::stress::PatchQuadrature::new(ax, ay, 48, 96);
         let load = q.integrate(|_, _| 1.0);
@@ -1226,17 +1232,7 @@ mod tests {
     /// same ends it was 4.6× low along x and 18 % high along y at κ = 1.5.
     #[test]
     fn full_slip_on_an_ellipse_divides_the_budget_as_coulomb() {
-        let s = Material::suj2();
-        let m = ContactModuli::new(&s, &s);
-        let h = HertzContact::new(
-            1.0 / 0.019 + 1.0 / 0.010,
-            1.0 / 0.019,
-            m.e_star,
-            crate::hertz::HertzMethod::Exact,
-        );
-        let patch = h.patch(50.0);
-        let mut law = TractionLaw::new(0.1, m, 3.0 * PI / 16.0);
-        law.shape_to_patch(patch.a_x, patch.a_y, 0.3);
+        let (law, patch) = setup_flat(50.0);
         let (mu_n, c) = (law.mu * 50.0, patch.c());
         for d in [[1.0, 0.0], [0.0, 1.0]] {
             for kappa in [0.3, 0.6, 1.0, 1.5, 2.0, 3.0] {
