@@ -81,7 +81,7 @@ fn the_plant_agrees_with_the_quasi_static_fastsim_reference() {
 /// On flat rims (elliptical patches, a/b ≈ 0.49) at α = 80° under the heavier load, where
 /// OW₁ is in full spin slip and its creep is most of the error, the plant's ratio error is
 /// within 15 % of the FASTSIM reference's (plus 2e-6) on the implicit integrator: measured
-/// within 0.48 and 0.50 of that allowance at 50 and 120 N. Full slip under spin takes the
+/// within 0.49 and 0.50 of that allowance at 50 and 120 N. Full slip under spin takes the
 /// patch's own Contensou ends (`FlowWeights`); with the circle's the plant is 1.5 and 1.4
 /// allowances off (−0.051 % against −0.067 % at 50 N). Over the whole grid of the test above,
 /// flat rims meet the allowance at 15 of 16 points (docs/contact.md).

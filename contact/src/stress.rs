@@ -93,6 +93,14 @@ impl PatchQuadrature {
         self.nodes.iter().map(|&(x, y, w)| w * f(x, y)).sum()
     }
 
+    /// ∫∫ p/p₀ f dA and ∫∫ p/p₀ g dA of the pair (f, g) in one pass over the nodes.
+    pub fn integrate_pair(&self, mut fg: impl FnMut(f64, f64) -> (f64, f64)) -> (f64, f64) {
+        self.nodes.iter().fold((0.0, 0.0), |(a, b), &(x, y, w)| {
+            let (f, g) = fg(x, y);
+            (a + w * f, b + w * g)
+        })
+    }
+
     /// Stress at (x, y, z) per unit p₀ under pressure p and traction μp in +x.
     pub fn stress(&self, x: f64, y: f64, z: f64, nu: f64, mu: f64) -> Stress {
         if mu != 0.0 {

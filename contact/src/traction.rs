@@ -525,7 +525,7 @@ pub const SATURATION_W: f64 = 0.93;
 /// slip Coulomb's over the Hertz patch at both ends (Contensou): under saturated spin a small
 /// sliding v gives Fₓ = 2s μN v/(cω) (3π/8 μN v/(aω) on the circle), and under sliding a small
 /// spin ω gives M = μN c² ω/(5v) (the second moment of the Hertz pressure, a²/5); between
-/// them the share's square follows Coulomb's numerical integral within 10 % of the weight.
+/// them the share's square follows Coulomb's numerical integral within 7 % of the weight.
 /// On an ellipse the two ends depend on the sliding direction ([`FlowWeights`]).
 pub fn flow_beta(spin_coeff: f64, share: f64) -> f64 {
     FlowWeights::CIRCLE.beta(spin_coeff, share, [1.0, 1.0])
@@ -1226,31 +1226,45 @@ mod tests {
 
     /// Between the two ends, rigid full slip on a flat rim's ellipse divides the budget between
     /// force and moment as Coulomb's does: sliding along x or y at a creepage of 0.5 (where
-    /// elasticity no longer counts) with spin at κ = φc/ξ = 0.3 … 3, the law's m/f (m = M/M_s,
-    /// f = F/μN) is within 3 % of Coulomb's over the patch (measured: 2.1 %, at κ = 0.6 along
-    /// x, between the map's points). With the circle's form of the flow weight between the
-    /// same ends it was 4.6× low along x and 18 % high along y at κ = 1.5.
+    /// elasticity no longer counts) with spin at 31 ratios κ = φc/ξ from 0.3 to 3, the law's
+    /// m/f (m = M/M_s, f = F/μN) is within 5 % of Coulomb's over the patch (measured: 3.5 %,
+    /// along x at κ = 0.75, where the spin's lateral force turns the bristles off the axis).
+    /// With the circle's form of the flow weight between the same ends (no map) m/f would be
+    /// more than 4× low along x at κ = 1.5 (measured: 4.6×).
     #[test]
     fn full_slip_on_an_ellipse_divides_the_budget_as_coulomb() {
         let (law, patch) = setup_flat(50.0);
         let (mu_n, c) = (law.mu * 50.0, patch.c());
+        let split = |law: &TractionLaw, d: [f64; 2], kappa: f64| {
+            let slide = 0.5;
+            let t = steady_at(law, &patch, slide * d[0], slide * d[1], kappa * slide / c);
+            assert!(t.sliding);
+            let f = -(t.force[0] * d[0] + t.force[1] * d[1]) / mu_n;
+            let mz = -t.spin_torque / (law.spin_coeff * mu_n * c);
+            mz / f
+        };
+        let coulomb = |d: [f64; 2], kappa: f64| {
+            let (fc, mc) =
+                crate::contensou::full_slip_on_a_grid(patch.a_x, patch.a_y, d, kappa, 500);
+            mc / fc
+        };
         for d in [[1.0, 0.0], [0.0, 1.0]] {
-            for kappa in [0.3, 0.6, 1.0, 1.5, 2.0, 3.0] {
-                let slide = 0.5;
-                let t = steady_at(&law, &patch, slide * d[0], slide * d[1], kappa * slide / c);
-                assert!(t.sliding);
-                let f = -(t.force[0] * d[0] + t.force[1] * d[1]) / mu_n;
-                let mz = -t.spin_torque / (law.spin_coeff * mu_n * c);
-                let (fc, mc) =
-                    crate::contensou::full_slip_on_a_grid(patch.a_x, patch.a_y, d, kappa, 600);
+            for i in 0..=30 {
+                let kappa = 0.3 * 10f64.powf(i as f64 / 30.0);
+                let (got, want) = (split(&law, d, kappa), coulomb(d, kappa));
                 assert!(
-                    ((mz / f) / (mc / fc) - 1.0).abs() < 0.03,
-                    "{d:?}, κ {kappa}: m/f {} against Coulomb's {}",
-                    mz / f,
-                    mc / fc
+                    (got / want - 1.0).abs() < 0.05,
+                    "{d:?}, κ {kappa}: m/f {got} against Coulomb's {want}"
                 );
             }
         }
+        let mut no_map = law;
+        no_map.flow.map = None;
+        let (got, want) = (split(&no_map, [1.0, 0.0], 1.5), coulomb([1.0, 0.0], 1.5));
+        assert!(
+            got < want / 4.0,
+            "without the map: m/f {got} against Coulomb's {want}"
+        );
     }
 
     /// Without spin the capacity at a creepage far past the linear range is Coulomb's μN; spin

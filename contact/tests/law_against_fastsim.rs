@@ -43,9 +43,9 @@ fn assert_quoted(quoted: f64, gaps: [Gap; 3]) {
 
 /// Flat rims' elliptical patch (a/b = 0.49, short along the rolling direction). The law's
 /// partial-slip fits are the circle's; here spin saturates differently and the target is not
-/// met in F_y and M_z: measured worst gaps 0.100 μN in Fₓ (120 N, ξ = 3e-3, η = −6e-4, φ = 15
-/// rad/m), 0.195 μN in F_y and 0.239 μNc in M_z, all in partial slip under spin between 10
-/// and 30 rad/m (docs/contact.md). The bounds hold those, a little above.
+/// met: measured worst gaps 0.101 μN in Fₓ (120 N, ξ = 3e-3, η = −6e-4, φ = 15 rad/m),
+/// 0.208 μN in F_y and 0.239 μNc in M_z, all where FASTSIM's patch partly sticks under spin
+/// between 10 and 30 rad/m (docs/contact.md). The bounds hold those, a little above.
 #[test]
 fn on_flat_rims_the_gap_is_larger_and_bounded() {
     let (law, m) = law();

@@ -232,7 +232,7 @@ fn flat_rim_note(scene: &Scene, plant: PlantKind) -> Option<String> {
     let flat = matches!(scene.model.params.gear.rim, RimProfile::Flat);
     (plant == PlantKind::Dynamic && flat).then(|| {
         format!(
-            "note: flat rims: the traction law agrees with FASTSIM within {CROWNED_RIM_AGREEMENT:.2} μN on a crowned rim's circular patch, on a flat rim's ellipse only within about {FLAT_RIM_AGREEMENT:.2} μN (partial slip under spin); read a flat-rim gear's ratio error beside its FASTSIM reference: `cargo run --release --example rig_reference -- --flat` (docs/contact.md)"
+            "note: flat rims: the traction law agrees with FASTSIM within {CROWNED_RIM_AGREEMENT:.2} of the friction budget (μN; μNc for the spin moment) on a crowned rim's circular patch, on a flat rim's ellipse only within about {FLAT_RIM_AGREEMENT:.2} (partial slip under spin); read a flat-rim gear's ratio error beside its FASTSIM reference: `cargo run --release --example rig_reference -- --flat` (docs/contact.md)"
         )
     })
 }
@@ -437,7 +437,8 @@ mod tests {
         let flat = Scene::parse("rig", "rig.toml", &flat_text).unwrap();
         let line = flat_rim_note(&flat, PlantKind::Dynamic).unwrap();
         assert!(
-            line.contains(&format!("{FLAT_RIM_AGREEMENT:.2} μN")) && line.contains("--flat"),
+            line.contains(&format!("within about {FLAT_RIM_AGREEMENT:.2} "))
+                && line.contains("--flat"),
             "{line}"
         );
         assert_eq!(flat_rim_note(&flat, PlantKind::Kinematic), None);
