@@ -236,6 +236,7 @@ impl FlowWeights {
     /// exact along the axes and at both ends in every direction, positive wherever the maps
     /// are (the term is never negative), and a modelling choice in between: the map is
     /// Coulomb's along the axes only.
+    #[inline]
     pub fn beta(&self, spin_coeff: f64, share: f64, dir: [f64; 2]) -> f64 {
         let isotropic = self.map.is_none()
             && self.spin_end[0] == self.spin_end[1]
@@ -244,6 +245,11 @@ impl FlowWeights {
             let (e0, e1) = (self.spin_end[0], self.slip_end[0]);
             return spin_coeff * spin_coeff * (e0 + (e1 - e0) * share * share);
         }
+        self.beta_by_direction(spin_coeff, share, dir)
+    }
+
+    /// [`Self::beta`] of a patch whose weights depend on the direction of sliding.
+    fn beta_by_direction(&self, spin_coeff: f64, share: f64, dir: [f64; 2]) -> f64 {
         let (x2, y2) = (dir[0] * dir[0], dir[1] * dir[1]);
         let d2 = if x2 + y2 > 0.0 && (x2 + y2).is_finite() {
             [x2 / (x2 + y2), y2 / (x2 + y2)]
