@@ -49,6 +49,7 @@ pub struct FlowWeights {
 
 /// The most points a [`CoulombMap`] holds per axis.
 pub const MAP_CAPACITY: usize = 96;
+const _: () = assert!(CoulombMap::START_POINTS + 2 <= MAP_CAPACITY);
 
 /// Coulomb's rigid-plastic full slip of an elliptical Hertz patch between the two ends of
 /// [`FlowWeights`], per axis d = x, y of sliding: at ratios κ = ωc/v of spin to sliding the
@@ -68,7 +69,7 @@ pub struct CoulombMap {
     pub share: [[f64; MAP_CAPACITY]; 2],
     /// b = β/s² at each point, per axis.
     pub b: [[f64; MAP_CAPACITY]; 2],
-    /// The points per axis.
+    /// The points per axis: at least the two ends, at most [`MAP_CAPACITY`].
     pub len: [usize; 2],
 }
 
@@ -109,7 +110,10 @@ impl CoulombMap {
                 } else {
                     p.2
                 };
-                ((line - mid.2).abs() / mid.2.abs(), mid)
+                // A miss that is not a number (a ratio where the force or the moment
+                // underflows) leaves the interval whole: its middle is dropped below.
+                let miss = (line - mid.2).abs() / mid.2.abs();
+                (if miss.is_finite() { miss } else { 0.0 }, mid)
             };
             let n0 = Self::START_POINTS;
             let (l_lo, l_hi) = (k_lo.ln(), k_hi.ln());
@@ -127,7 +131,7 @@ impl CoulombMap {
                     .enumerate()
                     .max_by(|a, b| a.1 .0.total_cmp(&b.1 .0))
                     .expect("intervals");
-                if worst.is_nan() || worst <= Self::TOLERANCE {
+                if worst <= Self::TOLERANCE {
                     break;
                 }
                 pts.insert(i + 1, mid);
@@ -138,7 +142,7 @@ impl CoulombMap {
             // moment underflows at a ratio keeps the others.
             let mut row: Vec<(f64, f64)> = pts
                 .iter()
-                .filter(|p| p.1 > 0.0 && p.1 < 1.0 && p.2.is_finite())
+                .filter(|p| p.1 > 0.0 && p.1 < 1.0 && p.2.is_finite() && p.2 > 0.0)
                 .map(|p| (p.1, p.2))
                 .collect();
             row.push((0.0, e0[axis]));
@@ -250,6 +254,7 @@ impl FlowWeights {
 
     /// [`Self::beta`] of a patch whose weights depend on the direction of sliding.
     fn beta_by_direction(&self, spin_coeff: f64, share: f64, dir: [f64; 2]) -> f64 {
+        let share = share.clamp(0.0, 1.0);
         let (x2, y2) = (dir[0] * dir[0], dir[1] * dir[1]);
         let d2 = if x2 + y2 > 0.0 && (x2 + y2).is_finite() {
             [x2 / (x2 + y2), y2 / (x2 + y2)]
@@ -442,10 +447,10 @@ mod tests {
     /// On the flat rim's ellipse (aₓ/a_y = 0.4936) and a slender one (0.2) the weights' map is
     /// Coulomb's: at 81 ratios κ = 0.05 … 20 (none of them the map's own), β along each axis
     /// from the weights, at the share of an independent 500 × 500 midpoint grid, is within
-    /// 0.5 % of that grid's β (measured: 0.27 %, on the slender patch). On the flat rim, along the short axis β falls
-    /// from its sliding end far faster than the circle's form: at κ = 1 (share 0.79) the map
-    /// gives 2.98 s², the form between the same ends 6.82 s², more than twice; along the long
-    /// axis the form is within 12 % (11 % low at κ = 1).
+    /// 0.5 % of that grid's β (measured: 0.27 %, on the slender patch). On the flat rim, along
+    /// the short axis β falls from its sliding end far faster than the circle's form: at κ = 1
+    /// (share 0.79) the map gives 2.98 s², the form between the same ends 6.82 s², more than
+    /// twice; along the long axis the form is within 12 % (11 % low at κ = 1).
     #[test]
     fn on_an_ellipse_the_weights_follow_coulombs_map() {
         let mut worst: f64 = 0.0;

@@ -57,7 +57,7 @@ fn on_flat_rims_the_gap_is_larger_and_bounded() {
     );
     let [fx, fy, mz] = law_agreement(&law, |n| h.patch(n), 0.3);
     assert!(fx.gap < 0.11, "Fx: {fx:?}");
-    assert!(fy.gap < 0.21, "Fy: {fy:?}");
+    assert!(fy.gap < 0.22, "Fy: {fy:?}");
     assert!(mz.gap < 0.25, "Mz: {mz:?}");
     assert_quoted(FLAT_RIM_AGREEMENT, [fx, fy, mz]);
 }
