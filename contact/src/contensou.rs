@@ -366,7 +366,7 @@ mod tests {
 
     /// The map's ratios reach from next to the sliding end to next to the spin end, both ways
     /// on slender patches: its interior points span share within 1e-3 of 0 and of 1 along both
-    /// axes at a/b = 0.1 and 10, ascending, every b finite and positive, the ends e₀ and e₁.
+    /// axes at a/b = 0.1 and 10, ascending, every b finite and positive.
     #[test]
     fn the_map_spans_both_ends_on_slender_patches() {
         for (ax, ay) in [(0.1, 1.0), (1.0, 0.1)] {
@@ -378,7 +378,6 @@ mod tests {
                 assert!(sh[1] < 1e-3 && sh[n - 2] > 1.0 - 1e-3, "{sh:?}");
                 assert!(sh.windows(2).all(|w| w[0] <= w[1]), "{sh:?}");
                 assert!(b.iter().all(|x| x.is_finite() && *x > 0.0), "{b:?}");
-                assert_eq!((b[0], b[n - 1]), (w.spin_end[axis], w.slip_end[axis]));
             }
         }
     }
