@@ -262,15 +262,17 @@ impl FlowWeights {
             [0.5, 0.5]
         };
         let e0 = self.spin_end[0] * d2[0] + self.spin_end[1] * d2[1];
-        let e1 = 1.0 / (d2[0] / self.slip_end[0] + d2[1] / self.slip_end[1]);
+        let harmonic = |bx: f64, by: f64| 1.0 / (d2[0] / bx + d2[1] / by);
         let b = match &self.map {
             Some(map) => {
-                let harmonic = |bx: f64, by: f64| 1.0 / (d2[0] / bx + d2[1] / by);
                 let rest = 1.0 - share;
                 harmonic(map.at(0, share), map.at(1, share))
                     + (e0 - harmonic(self.spin_end[0], self.spin_end[1])) * rest * rest
             }
-            None => e0 + (e1 - e0) * share * share,
+            None => {
+                let e1 = harmonic(self.slip_end[0], self.slip_end[1]);
+                e0 + (e1 - e0) * share * share
+            }
         };
         spin_coeff * spin_coeff * b
     }
