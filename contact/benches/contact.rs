@@ -1,7 +1,10 @@
 //! The fast path the dynamic plant calls per contact and step: a Hertz patch from the normal
-//! force, then one step of the traction law.
+//! force, then one step of the traction law — the closed-form law, and Kalker's simplified
+//! theory as a brush ([`nhsim_contact::brush`]) beside it.
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use nhsim_contact::brush::{BrushLaw, BrushState};
+use nhsim_contact::kalker::KalkerCoefficients;
 use nhsim_contact::{
     BallOnWheel, BristleState, ContactKinematics, ContactModuli, HertzContact, HertzMethod,
     Material, TractionLaw,
@@ -29,6 +32,20 @@ fn fast_path(c: &mut Criterion) {
         b.iter(|| {
             let p = h.patch(black_box(83.0));
             law.step(&mut st, black_box(&kin), &p, 1e-5)
+        })
+    });
+    let p = h.patch(83.0);
+    let brush = BrushLaw::new(
+        0.1,
+        m.g_combined,
+        KalkerCoefficients::for_patch(p.a_x, p.a_y, 0.3),
+        nhsim_contact::spin_coefficient(p.a_x, p.a_y),
+    );
+    let mut bst = BrushState::default();
+    c.bench_function("hertz_plus_brush_step", |b| {
+        b.iter(|| {
+            let p = h.patch(black_box(83.0));
+            brush.step(&mut bst, black_box(&kin), &p, 1e-5)
         })
     });
 }

@@ -4,10 +4,12 @@
 //! normal contact ([`hertz`], with [`elliptic`] integrals and [`geometry`], the ball-on-rim
 //! geometry included; [`hunt_crossley`] its damping), subsurface stress
 //! ([`stress`] from the [`kernels`] of Boussinesq and Cerruti), limits ([`limits`]) and the
-//! stateful traction law ([`traction`], its full slip under spin from [`contensou`]), with
+//! stateful traction law ([`traction`], its full slip under spin from [`contensou`]) and
+//! Kalker's simplified theory as a stateful brush ([`brush`]), with
 //! Kalker's creep coefficients ([`kalker`]) and the reference steady-state law FASTSIM
 //! ([`fastsim`]). SI units throughout: m, N, Pa, s, rad.
 
+pub mod brush;
 pub mod contensou;
 pub mod elliptic;
 pub mod fastsim;
