@@ -1,8 +1,9 @@
 //! The rig's ratio error on the dynamic plant against its quasi-static steady state with
 //! FASTSIM at every contact, and the error's split into its parts.
 //!
-//! `cargo run --release --example rig_reference [-- --exact] [--flat]` (`--flat`: flat rims,
-//! whose elliptical patches the runtime law meets less closely than the crowned rims' circles)
+//! `cargo run --release --example rig_reference [-- --exact] [--flat] [--brush | --closed-form]`
+//! (`--flat`: flat rims, whose contacts take Kalker's simplified theory in time, the brush, by
+//! default; `--brush`, `--closed-form`: that law, or the closed-form one, whatever the rim)
 use nhsim::cmd::simulate;
 use nhsim_scenes::builtin::{builtin_path, BUILTIN};
 use nhsim_scenes::schema::PlantKind;
@@ -13,6 +14,8 @@ use nhsim_sim::plant::dynamic::Integrator;
 fn main() {
     let exact = std::env::args().any(|a| a == "--exact");
     let flat = std::env::args().any(|a| a == "--flat");
+    let brush = std::env::args().any(|a| a == "--brush");
+    let closed_form = std::env::args().any(|a| a == "--closed-form");
     let src = BUILTIN.iter().find(|(n, _)| *n == "gear/rig").unwrap().1;
     let pct = |x: f64| format!("{:+.4} %", 100.0 * x).replace('-', "−");
     // The last column: the plant's gap to the reference over the allowance 15 % of the
@@ -34,6 +37,12 @@ fn main() {
                 } else {
                     text
                 };
+                let law = match (brush, closed_form) {
+                    (true, _) => "traction_law = \"brush\"\n",
+                    (false, true) => "traction_law = \"closed_form\"\n",
+                    _ => "",
+                };
+                let text = text.replace("[dynamic]\n", &format!("[dynamic]\n{law}"));
                 let mut scene = Scene::parse("gear/rig", &builtin_path("gear/rig"), &text).unwrap();
                 if exact {
                     scene.set_integrator(Integrator::Exact);

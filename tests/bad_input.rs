@@ -188,6 +188,33 @@ fn catalogue() -> Vec<Case> {
             needle: "allowed",
         });
     }
+    // The brush's grid: whole numbers from 2, and only with the brush.
+    for (law, key, bad, needle) in [
+        ("traction_law = \"brush\"\n", "brush_strips", "1", "allowed"),
+        (
+            "traction_law = \"brush\"\n",
+            "brush_strips",
+            "200",
+            "allowed",
+        ),
+        (
+            "traction_law = \"brush\"\n",
+            "brush_elements",
+            "12.5",
+            "allowed",
+        ),
+        ("", "brush_elements", "16", "traction_law = \"brush\""),
+    ] {
+        let src = rig_with(&format!("{law}{key} = {bad}"));
+        let line = line_of(&src, &format!("{key} = {bad}"));
+        let field: &'static str = Box::leak(format!("dynamic.{key}").into_boxed_str());
+        v.push(Case {
+            what: field,
+            bytes: src.into_bytes(),
+            at: Some((line, field)),
+            needle,
+        });
+    }
     // The rig's own keys, and keys a rig would ignore: (edit, the line at fault, field, needle).
     for (from, to, at, field, needle) in [
         (

@@ -78,13 +78,14 @@ fn the_plant_agrees_with_the_quasi_static_fastsim_reference() {
     }
 }
 
-/// On flat rims (elliptical patches, a/b ≈ 0.49) at α = 80° under the heavier load, where
-/// OW₁ is in full spin slip and its creep is most of the error, the plant's ratio error is
-/// within 15 % of the FASTSIM reference's (plus 2e-6) on the implicit integrator: measured
+/// On flat rims (elliptical patches, a/b ≈ 0.49) on the closed-form law (the brush is their
+/// default) at α = 80° under the heavier load, where OW₁ is in full spin slip and its creep
+/// is most of the error, the plant's ratio error is within 15 % of the FASTSIM reference's
+/// (plus 2e-6) on the implicit integrator: measured
 /// within 0.49 and 0.50 of that allowance at 50 and 120 N. Full slip under spin takes the
 /// patch's own Contensou ends (`FlowWeights`); with the circle's the plant is 1.5 and 1.4
 /// allowances off (−0.051 % against −0.067 % at 50 N). Over the whole grid of the test above,
-/// flat rims meet the allowance at 15 of 16 points (docs/contact.md).
+/// flat rims on the closed form meet the allowance at 15 of 16 points (docs/contact.md).
 #[test]
 fn on_flat_rims_spin_saturated_creep_agrees_with_the_fastsim_reference() {
     for n in [50.0, 120.0] {
@@ -92,7 +93,10 @@ fn on_flat_rims_spin_saturated_creep_agrees_with_the_fastsim_reference() {
         let text = src
             .replace("alpha_deg = 30.0", "alpha_deg = 80.0")
             .replace("preload_n = 50.0", &format!("preload_n = {n}"))
-            .replace("[dynamic]\n", "[dynamic]\nflat_rim = true\n");
+            .replace(
+                "[dynamic]\n",
+                "[dynamic]\nflat_rim = true\ntraction_law = \"closed_form\"\n",
+            );
         let scene = Scene::parse("gear/rig", &builtin_path("gear/rig"), &text).unwrap();
         let s = simulate(&scene, PlantKind::Dynamic, &mut []).unwrap();
         let plant = s.rig_ratio_error().expect("measured");
@@ -105,4 +109,69 @@ fn on_flat_rims_spin_saturated_creep_agrees_with_the_fastsim_reference() {
             fs.ratio_error
         );
     }
+}
+
+/// With Kalker's simplified theory in time as the contacts' law (`traction_law = "brush"`,
+/// the default on flat rims), flat rims meet the FASTSIM reference at every point of the grid on the implicit
+/// integrator, and at α = 80° under the heavier load on the exact one: within 15 % of the
+/// reference's ratio error plus 2e-6 (measured within 0.08 of that allowance on the implicit),
+/// and the plant is the brush's own quasi-static steady state within 2 % plus 1e-7 (1e-6 on the
+/// exact integrator).
+#[test]
+fn on_flat_rims_the_brush_agrees_with_the_fastsim_reference() {
+    let mut cases = Vec::new();
+    for alpha in [0.0f64, 30.0, 60.0, 80.0] {
+        for n in [50.0, 120.0] {
+            for load in [0.00005, 0.0005] {
+                cases.push((Integrator::Implicit, alpha, n, load));
+            }
+        }
+    }
+    for n in [50.0, 120.0] {
+        cases.push((Integrator::Exact, 80.0, n, 0.0005));
+    }
+    let mut worst: f64 = 0.0;
+    for (integrator, alpha, n, load) in cases {
+        let src = BUILTIN.iter().find(|(n, _)| *n == "gear/rig").unwrap().1;
+        let text = src
+            .replace("alpha_deg = 30.0", &format!("alpha_deg = {alpha}"))
+            .replace("preload_n = 50.0", &format!("preload_n = {n}"))
+            .replace(
+                "load_torque_n_m = 0.0005",
+                &format!("load_torque_n_m = {load}"),
+            )
+            .replace("[dynamic]\n", "[dynamic]\nflat_rim = true\n");
+        let mut scene = Scene::parse("gear/rig", &builtin_path("gear/rig"), &text).unwrap();
+        scene.set_integrator(integrator);
+        let s = simulate(&scene, PlantKind::Dynamic, &mut []).unwrap();
+        let plant = s.rig_ratio_error().expect("measured");
+        let m = &scene.model;
+        let law = m.rig_steady([Runtime; 5]).unwrap();
+        let fs = m.rig_steady_from([Fastsim; 5], Some(&law)).unwrap();
+        let case = format!("{integrator:?} α {alpha}° {n} N {load} N·m");
+        let allowance = 0.15 * fs.ratio_error.abs() + 2e-6;
+        let gap = (plant - fs.ratio_error).abs() / allowance;
+        println!(
+            "{case}: plant {plant:e}, reference {:e}, {gap:.2} allowances",
+            fs.ratio_error
+        );
+        assert!(
+            gap <= 1.0,
+            "{case}: plant {plant:e}, FASTSIM reference {:e}",
+            fs.ratio_error
+        );
+        let abs = match integrator {
+            Integrator::Implicit => 1e-7,
+            Integrator::Exact => 1e-6,
+        };
+        assert!(
+            (plant - law.ratio_error).abs() <= 0.02 * law.ratio_error.abs() + abs,
+            "{case}: plant {plant:e}, the brush's steady state {:e}",
+            law.ratio_error
+        );
+        if integrator == Integrator::Implicit {
+            worst = worst.max(gap);
+        }
+    }
+    println!("worst on the implicit integrator: {worst:.2} allowances");
 }

@@ -15,6 +15,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../builtin/gear/rig-alpha60.toml"),
     ),
     (
+        "gear/rig-flat",
+        include_str!("../builtin/gear/rig-flat.toml"),
+    ),
+    (
         "gear/rig-loaded",
         include_str!("../builtin/gear/rig-loaded.toml"),
     ),

@@ -277,6 +277,17 @@ pub enum IntegratorSpec {
     Implicit,
 }
 
+/// `[dynamic] traction_law`.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum TractionLawSpec {
+    /// The closed-form bristle law (fast; within 0.10 μN of FASTSIM on crowned rims).
+    ClosedForm,
+    /// Kalker's simplified theory in time: FASTSIM's steady state at every contact (about
+    /// ten times the closed form's cost per contact).
+    Brush,
+}
+
 /// `[dynamic]`: the rigid-body plant. Every key is optional; defaults are the prototype's.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -343,6 +354,12 @@ pub struct DynamicSpec {
     /// Creepage (slip speed / rolling speed) above which a sliding contact counts as gross
     /// slip (default 0.01).
     pub gross_slip_creepage: Option<f64>,
+    /// The contacts' tangential traction law: `closed_form` (default) or `brush`.
+    pub traction_law: Option<TractionLawSpec>,
+    /// The brush's strips across the patch (a whole number, 2 to 128; default 64).
+    pub brush_strips: Option<f64>,
+    /// The brush's elements along each strip (a whole number, 2 to 512; default 64).
+    pub brush_elements: Option<f64>,
     /// Kalker's longitudinal creep coefficient C₁₁, in (0, 100) (default: Kalker's table for
     /// the contacts' patch and material).
     pub creep_c11: Option<f64>,

@@ -106,7 +106,7 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
     if let Some(line) = crate::budget::long_run_note(&scene, plant, length) {
         note!("{line}");
     }
-    if let Some(line) = flat_rim_note(&scene, plant) {
+    if let Some(line) = traction_note(&scene, plant) {
         note!("{line}");
     }
     let mut viewer = match &sink {
@@ -223,18 +223,35 @@ fn list(v: &[f64]) -> String {
     format!("[{}]", s.join(", "))
 }
 
-/// A note before a run of gears with flat rims on the dynamic plant: its traction law meets
-/// FASTSIM in steady state within [`CROWNED_RIM_AGREEMENT`] of the friction budget on the
-/// crowned rim's circular patch, and on a flat rim's ellipse only within
-/// [`FLAT_RIM_AGREEMENT`], in partial slip under spin (docs/contact.md, "The runtime law
-/// against FASTSIM").
-fn flat_rim_note(scene: &Scene, plant: PlantKind) -> Option<String> {
+/// A note before a run on the dynamic plant whose contacts are not on the closed-form law's
+/// validated ground: on the brush (Kalker's simplified theory in time: FASTSIM itself, tens
+/// of times the closed-form law's cost — the default on flat rims, whose elliptical patch the
+/// closed-form law meets only within [`FLAT_RIM_AGREEMENT`] of the friction budget against
+/// [`CROWNED_RIM_AGREEMENT`] on a crowned rim's circle), or flat rims on the closed form
+/// (docs/contact.md, "The runtime law against FASTSIM").
+fn traction_note(scene: &Scene, plant: PlantKind) -> Option<String> {
+    if plant != PlantKind::Dynamic {
+        return None;
+    }
     let flat = matches!(scene.model.params.gear.rim, RimProfile::Flat);
-    (plant == PlantKind::Dynamic && flat).then(|| {
-        format!(
-            "note: flat rims: the traction law agrees with FASTSIM within {CROWNED_RIM_AGREEMENT:.2} of the friction budget (μN; μNc for the spin moment) on a crowned rim's circular patch, on a flat rim's ellipse only within about {FLAT_RIM_AGREEMENT:.2} (partial slip under spin); read a flat-rim gear's ratio error beside its FASTSIM reference: `cargo run --release --example rig_reference -- --flat` (docs/contact.md)"
-        )
-    })
+    match (scene.model.contact.brush, flat) {
+        (Some(b), _) => Some(format!(
+            "note: the contacts' traction is Kalker's simplified theory in time (traction_law = \"brush\", {} × {} elements a contact: FASTSIM's steady state), some 75 times slower than the closed-form law on the rig{}; traction_law = \"closed_form\" runs fast (docs/contact.md)",
+            b.strips,
+            b.elements,
+            if flat {
+                format!(
+                    ", and the default on flat rims: on their ellipse the closed-form law agrees with FASTSIM only within about {FLAT_RIM_AGREEMENT:.2} of the friction budget (μN; μNc for the spin moment), against {CROWNED_RIM_AGREEMENT:.2} on a crowned rim's circle"
+                )
+            } else {
+                String::new()
+            }
+        )),
+        (None, true) => Some(format!(
+            "note: flat rims on the closed-form traction law: it agrees with FASTSIM within {CROWNED_RIM_AGREEMENT:.2} of the friction budget (μN; μNc for the spin moment) on a crowned rim's circular patch, on a flat rim's ellipse only within about {FLAT_RIM_AGREEMENT:.2} (partial slip under spin); traction_law = \"brush\", the default on flat rims, runs FASTSIM itself (docs/contact.md)"
+        )),
+        (None, false) => None,
+    }
 }
 
 /// The short human summary.
@@ -417,31 +434,44 @@ fn percent(fraction: f64, decimals: usize) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::{flat_rim_note, percent, FLAT_RIM_AGREEMENT};
+    use super::{percent, traction_note, FLAT_RIM_AGREEMENT};
     use nhsim_scenes::schema::PlantKind;
     use nhsim_scenes::{read_source, Scene};
 
-    /// The rig with flat rims is told how far its traction law is validated on their patch; on
-    /// its crowned rims (the shipped scenes') nothing is said, and the kinematic plant has no
-    /// contacts to speak of.
+    /// A rig with flat rims runs on the brush by default and is told why and what it costs; on
+    /// the closed form it is told how far that law is validated on their patch; on its crowned
+    /// rims (the shipped scenes') nothing is said unless the brush is asked for, and the
+    /// kinematic plant has no contacts to speak of.
     #[test]
-    fn flat_rims_are_told_how_far_their_traction_law_is_validated() {
+    fn runs_are_told_which_traction_law_their_contacts_take() {
         let text = read_source("gear/rig").unwrap().text;
         let crowned = Scene::parse("rig", "rig.toml", &text).unwrap();
-        assert_eq!(flat_rim_note(&crowned, PlantKind::Dynamic), None);
-        let flat_text = text.replace("[dynamic]\n", "[dynamic]\nflat_rim = true\n");
-        assert_ne!(
-            flat_text, text,
-            "the rig has a [dynamic] table to set the rim in"
-        );
-        let flat = Scene::parse("rig", "rig.toml", &flat_text).unwrap();
-        let line = flat_rim_note(&flat, PlantKind::Dynamic).unwrap();
+        assert_eq!(traction_note(&crowned, PlantKind::Dynamic), None);
+        let with = |extra: &str| {
+            let t = text.replace("[dynamic]\n", &format!("[dynamic]\n{extra}\n"));
+            assert_ne!(t, text, "the rig has a [dynamic] table to set the rim in");
+            Scene::parse("rig", "rig.toml", &t).unwrap()
+        };
+        let flat = with("flat_rim = true");
+        assert!(flat.model.contact.brush.is_some());
+        let line = traction_note(&flat, PlantKind::Dynamic).unwrap();
         assert!(
-            line.contains(&format!("within about {FLAT_RIM_AGREEMENT:.2} "))
-                && line.contains("--flat"),
+            line.contains("64 × 64")
+                && line.contains(&format!("within about {FLAT_RIM_AGREEMENT:.2} "))
+                && line.contains("closed_form"),
             "{line}"
         );
-        assert_eq!(flat_rim_note(&flat, PlantKind::Kinematic), None);
+        assert_eq!(traction_note(&flat, PlantKind::Kinematic), None);
+        let fast = with("flat_rim = true\ntraction_law = \"closed_form\"");
+        assert!(fast.model.contact.brush.is_none());
+        let line = traction_note(&fast, PlantKind::Dynamic).unwrap();
+        assert!(
+            line.contains(&format!("within about {FLAT_RIM_AGREEMENT:.2} ")),
+            "{line}"
+        );
+        let brush = with("traction_law = \"brush\"\nbrush_strips = 20");
+        let line = traction_note(&brush, PlantKind::Dynamic).unwrap();
+        assert!(line.contains("20 × 64") && !line.contains("flat"), "{line}");
     }
 
     /// A fraction too small for the places shown reads as under the last place, not as zero;

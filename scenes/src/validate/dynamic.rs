@@ -5,6 +5,7 @@ use super::Validator;
 use crate::scene::ArmSetup;
 use crate::schema::{DynamicSpec, RigSpec};
 use crate::SceneError;
+use nhsim_contact::brush::{BrushLaw, MAX_STRIPS};
 use nhsim_contact::geometry::RADIUS_RANGE_M;
 use nhsim_contact::limits::small_patch_force_limit;
 use nhsim_contact::text::{round_outward_to, significant};
@@ -14,7 +15,7 @@ use nhsim_sim::plant::dynamic::model::{
     largest_wheel_radius_m, smallest_ball_radius_m, wheel_width_limit_m,
 };
 use nhsim_sim::plant::dynamic::params::{
-    DynamicParams, Integrator, LinkParams, Preload, RigParams,
+    DynamicParams, Integrator, LinkParams, Preload, RigParams, TractionModel,
 };
 use nhsim_sim::plant::dynamic::GearModel;
 use nhsim_sim::Configuration;
@@ -203,6 +204,56 @@ pub(crate) fn dynamic(
         1e-6,
         1.0,
     )?;
+    // The closed-form law meets FASTSIM within 0.10 μN on a crowned rim's circular patch, on a
+    // flat rim's ellipse only within 0.24 (docs/contact.md): there the brush, FASTSIM itself,
+    // is the default.
+    use crate::schema::TractionLawSpec;
+    let law = d.traction_law.unwrap_or(match g.rim {
+        RimProfile::Flat => TractionLawSpec::Brush,
+        RimProfile::Crowned { .. } => TractionLawSpec::ClosedForm,
+    });
+    p.contact.traction = match law {
+        TractionLawSpec::Brush => {
+            // Below 2 strips or elements a brush has no interior; past 128 × 512 a contact's
+            // state is a megabyte. The default is the coarsest grid whose creep under
+            // saturated spin is FASTSIM's within 3 % (docs/contact.md).
+            let (ns, ne) = BrushLaw::DEFAULT_GRID;
+            let mut grid = [0usize; 2];
+            for (i, (k, x, default, hi)) in [
+                ("brush_strips", d.brush_strips, ns, MAX_STRIPS),
+                ("brush_elements", d.brush_elements, ne, 512),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                let x = x.unwrap_or(default as f64);
+                v.range(&f(k), x, 2.0, hi as f64, true)?;
+                if x.fract() != 0.0 {
+                    return Err(v.err(
+                        &f(k),
+                        format!("must be a whole number (allowed: 2, 3, …, {hi})"),
+                    ));
+                }
+                grid[i] = x as usize;
+            }
+            let [strips, elements] = grid;
+            TractionModel::Brush { strips, elements }
+        }
+        TractionLawSpec::ClosedForm => {
+            for (k, x) in [
+                ("brush_strips", d.brush_strips),
+                ("brush_elements", d.brush_elements),
+            ] {
+                if x.is_some() {
+                    return Err(v.err(
+                        &f(k),
+                        "applies to the brush only: give traction_law = \"brush\" with it",
+                    ));
+                }
+            }
+            TractionModel::ClosedForm
+        }
+    };
     for (i, (k, x)) in [
         ("creep_c11", d.creep_c11),
         ("creep_c22", d.creep_c22),

@@ -3,10 +3,13 @@
 //! search, 10–30 ms, which depends only on the patch's shape, ν and μ), the normal law, the
 //! traction law and the allowable normal force; and where a ball touches a wheel.
 
-use super::params::DynamicParams;
+use super::params::{DynamicParams, TractionModel};
+use nhsim_contact::brush::BrushLaw;
+use nhsim_contact::kalker::KalkerCoefficients;
 use nhsim_contact::{
-    allowable_normal_force, ball_on_rim, BallOnWheel, ContactModuli, CreepCoefficients,
-    HertzContact, HertzMethod, HuntCrossley, MaxShear, RimProfile, TractionLaw,
+    allowable_normal_force, ball_on_rim, BallOnWheel, ContactKinematics, ContactModuli,
+    CreepCoefficients, HertzContact, HertzMethod, HuntCrossley, MaxShear, Patch, RimProfile,
+    Traction, TractionLaw,
 };
 use rapier3d_f64::math::Vector;
 
@@ -23,8 +26,11 @@ pub struct ContactModel {
     pub normal: HuntCrossley,
     /// τ_max/p₀ and its depth, with sliding traction μ.
     pub shear: MaxShear,
-    /// The traction law.
+    /// The closed-form traction law (its μ and coefficients are the contacts' in any case).
     pub law: TractionLaw,
+    /// Kalker's simplified theory in time, when it gives the tangential traction instead of
+    /// [`Self::law`].
+    pub brush: Option<BrushLaw>,
     /// Normal force at which τ_max = strength / safety factor [N].
     pub allowable_n: f64,
     /// Shear strength of the material [Pa].
@@ -82,6 +88,26 @@ impl ContactModel {
             c33: c33.unwrap_or(k.c33),
         };
         law.damping_time_s = p.contact.bristle_damping_s;
+        let brush = match p.contact.traction {
+            TractionModel::ClosedForm => None,
+            TractionModel::Brush { strips, elements } => Some((strips, elements)),
+        }
+        .map(|(strips, elements)| {
+            let c = law.creep;
+            let mut b = BrushLaw::new(
+                law.mu,
+                moduli.g_combined,
+                KalkerCoefficients {
+                    c11: c.c11,
+                    c22: c.c22,
+                    c23: c.c23,
+                    c33: c.c33,
+                },
+                law.spin_coeff,
+            );
+            (b.strips, b.elements) = (strips, elements);
+            b
+        });
         let allowable_n =
             allowable_normal_force(&hertz, &shear, mat.shear_strength_pa, p.safety_factor);
         Self {
@@ -92,6 +118,7 @@ impl ContactModel {
             },
             shear,
             law,
+            brush,
             allowable_n,
             strength_pa: mat.shear_strength_pa,
             gross_slip_creepage: p.contact.gross_slip_creepage,
@@ -118,6 +145,48 @@ impl ContactModel {
             t_roll: Vector::from_array(r.t_roll),
             t_lat: Vector::from_array(r.t_lat),
         }
+    }
+
+    /// The steady traction under constant kinematics, of the law that gives the contacts'
+    /// traction (the brush's when there is one).
+    pub fn steady(&self, kin: &ContactKinematics, patch: &Patch) -> Traction {
+        match &self.brush {
+            Some(b) => b.steady(kin, patch),
+            None => self.law.steady(kin, patch),
+        }
+    }
+
+    /// How much traction a contact passes before it slips grossly, by [`Self::steady`]: the
+    /// steady force's component against a slip at `slip_speed` [m/s] in the unit direction
+    /// `dir` (rolling, lateral) while rolling at `rolling_speed` [m/s] and spinning at
+    /// `spin_rate` [rad/s] [N] (as [`TractionLaw::capacity`]).
+    pub fn capacity(
+        &self,
+        patch: &Patch,
+        rolling_speed: f64,
+        slip_speed: f64,
+        spin_rate: f64,
+        surfaces_along_x: bool,
+        dir: [f64; 2],
+    ) -> f64 {
+        if self.brush.is_none() {
+            return self.law.capacity(
+                patch,
+                rolling_speed,
+                slip_speed,
+                spin_rate,
+                surfaces_along_x,
+                dir,
+            );
+        }
+        let kin = ContactKinematics {
+            slip_velocity: [slip_speed * dir[0], slip_speed * dir[1]],
+            spin_rate,
+            rolling_speed,
+            surfaces_along_x,
+        };
+        let f = self.steady(&kin, patch).force;
+        (-(f[0] * dir[0] + f[1] * dir[1])).max(0.0)
     }
 
     /// τ_max at peak pressure p₀ [Pa].

@@ -309,7 +309,7 @@ impl GearModel {
                 let speed = kg.w[wi].re.abs() * r_w;
                 let creep = if speed > 1e-12 { spin / speed } else { 0.0 };
                 let patch = self.contact.hertz.patch(nominal[wi]);
-                let st = self.contact.law.steady(
+                let st = self.contact.steady(
                     &ContactKinematics {
                         slip_velocity: [0.0, 0.0],
                         spin_rate: spin,

@@ -326,8 +326,12 @@ impl ExactStepper {
                     let axis = *wb.rotation() * axis_local(k);
                     let cp = contact.locate(c, wb.translation(), axis);
                     let bristle = &mut state.gears[gi].wheels[k].bristle;
+                    let mut brush = state.brush.get_mut(5 * gi + k);
                     if cp.delta <= 0.0 {
                         *bristle = BristleState::default();
+                        if let Some(b) = brush.as_deref_mut() {
+                            b.reset();
+                        }
                         outs[gi][k] = ContactOut::default();
                         continue;
                     }
@@ -348,7 +352,10 @@ impl ExactStepper {
                         rolling_speed: (mean - n * mean.dot(n)).length(),
                         surfaces_along_x: mean.dot(cp.t_roll) > 0.0,
                     };
-                    let tr = contact.law.step(bristle, &kin, &patch, dt);
+                    let tr = match (&contact.brush, brush) {
+                        (Some(law), Some(b)) => law.step(b, &kin, &patch, dt),
+                        _ => contact.law.step(bristle, &kin, &patch, dt),
+                    };
                     let tangential = cp.t_roll * tr.force[0] + cp.t_lat * tr.force[1];
                     let f = n * normal + cp.t_roll * tr.force[0] + cp.t_lat * tr.force[1];
                     forces[k] = (f, p, n * tr.spin_torque);

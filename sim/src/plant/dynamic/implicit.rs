@@ -64,6 +64,7 @@ use super::visuals::reduced_poses;
 use crate::run::visual::BodyPose;
 use crate::SimError;
 use nalgebra::DVector;
+use nhsim_contact::brush::BrushState;
 use nhsim_contact::{BristleState, ContactKinematics, Traction};
 use rapier3d_f64::math::{Rotation, Vector};
 
@@ -105,6 +106,14 @@ struct ContactLin {
     k_sys: [f64; 4],
     /// The law's state at the step's start.
     state: BristleState,
+    /// The brush's, when the contacts' traction is Kalker's simplified theory.
+    brush_start: BrushState,
+    /// The brush after the evaluation numbered [`Self::brush_of`] (a scratch copy: the
+    /// evaluation that is accepted may be an earlier one, restored).
+    brush_trial: BrushState,
+    brush_of: u64,
+    /// Evaluations of the law so far (numbers them).
+    evaluations: u64,
     /// The spin torque [N·m] and spin rate [rad/s] the step before the last was accepted with,
     /// when it was accepted converged and loaded and the last step started warm from it (for
     /// the torque's drift).
@@ -129,6 +138,10 @@ struct Evaluation {
     /// The law's state after the evaluation, and its outcome.
     trial: BristleState,
     tr: Traction,
+    /// The evaluation's number and kinematics (a brush's state is rebuilt from them when it
+    /// is not the latest evaluation's).
+    number: u64,
+    kin: ContactKinematics,
     rolling: f64,
     /// Patch radius c [m] (scales the spin torque) and peak pressure p₀ [Pa].
     c_patch: f64,
@@ -393,6 +406,9 @@ impl ImplicitStepper {
                 lin.r_b = cp.point - gear.ball.pos;
                 lin.link = geo.link;
                 lin.state = gear.wheels[w].bristle;
+                if let Some(b) = state.brush.get(5 * g + w) {
+                    lin.brush_start.clone_from(b);
+                }
                 lin.cols.clear();
                 let dirs = [cp.normal, cp.t_roll, cp.t_lat];
                 let row =
@@ -687,6 +703,20 @@ impl ImplicitStepper {
                 } else {
                     BristleState::default()
                 };
+                if let (Some(brush), Some(b)) =
+                    (&model.contact.brush, state.brush.get_mut(5 * g + w))
+                {
+                    if !active {
+                        b.reset();
+                    } else if lin.brush_of == lin.eval.number {
+                        b.clone_from(&lin.brush_trial);
+                    } else {
+                        // A restored evaluation: its step again, from the step's start.
+                        b.clone_from(&lin.brush_start);
+                        let patch = model.contact.hertz.patch(lin.eval.f[0]);
+                        brush.step(b, &lin.eval.kin, &patch, dt);
+                    }
+                }
                 outs[g][w] = match lin.cp {
                     Some(cp) if active => ContactOut {
                         active,
@@ -928,7 +958,15 @@ fn evaluate(
         surfaces_along_x: mean.dot(cp.t_roll) > 0.0,
     };
     let mut state = lin.state;
-    let tr = contact.law.step(&mut state, &kin, &patch, dt);
+    lin.evaluations += 1;
+    let tr = match &contact.brush {
+        Some(brush) => {
+            lin.brush_trial.clone_from(&lin.brush_start);
+            lin.brush_of = lin.evaluations;
+            brush.step(&mut lin.brush_trial, &kin, &patch, dt)
+        }
+        None => contact.law.step(&mut state, &kin, &patch, dt),
+    };
     let f = [normal, tr.force[0], tr.force[1], tr.spin_torque];
     let mut k = [kn, tr.secant[0], tr.secant[1], tr.secant[2]];
     let saturating = |t: &nhsim_contact::Traction| t.sliding || t.utilisation > SECANT_FROM_USE;
@@ -950,6 +988,8 @@ fn evaluate(
     lin.eval.k = k;
     lin.eval.trial = state;
     lin.eval.tr = tr;
+    lin.eval.number = lin.evaluations;
+    lin.eval.kin = kin;
     lin.eval.rolling = rolling;
     lin.eval.c_patch = patch.c();
     lin.eval.p0 = patch.p0;

@@ -52,7 +52,7 @@ pub mod visuals;
 pub use exact::ExactStepper;
 pub use implicit::ImplicitStepper;
 pub use model::{GearModel, CONTACT_NAMES};
-pub use params::{DynamicParams, Integrator};
+pub use params::{DynamicParams, Integrator, TractionModel};
 pub use plant::GearPlant;
 pub use state::State;
 pub use stepper::Stepper;

@@ -26,6 +26,7 @@ use super::visuals::{body_list, BodyId};
 use crate::config::Configuration;
 use crate::run::visual::BodyVisual;
 use crate::SimError;
+use nhsim_contact::brush::BrushState;
 use rapier3d_f64::math::{Rotation, Vector};
 use rapier3d_f64::prelude::MassProperties;
 
@@ -412,6 +413,11 @@ impl GearModel {
                 t: 0.0,
                 q: theta0.clone(),
                 qd: vec![0.0; m],
+                brush: if contact.brush.is_some() {
+                    vec![BrushState::default(); 5 * initial.len()]
+                } else {
+                    Vec::new()
+                },
                 gears: initial,
             },
             theta0,

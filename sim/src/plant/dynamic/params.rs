@@ -82,6 +82,26 @@ pub struct ContactParams {
     /// Kalker's C₁₁, C₂₂, C₂₃, C₃₃ given by the user in place of the table's for the patch
     /// (`None`: the table's).
     pub creep_override: [Option<f64>; 4],
+    /// Which law gives the tangential traction.
+    pub traction: TractionModel,
+}
+
+/// The tangential traction law of the plant's contacts (the normal law is the same).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TractionModel {
+    /// The closed-form bristle law of [`nhsim_contact::traction`]: one elastic state per
+    /// contact, about 0.2 µs a step.
+    #[default]
+    ClosedForm,
+    /// Kalker's simplified theory in time ([`nhsim_contact::brush`]): FASTSIM's steady state,
+    /// a traction per element of a grid of `strips` × `elements` over the patch (64 × 64 by
+    /// default, [`nhsim_contact::brush::BrushLaw::DEFAULT_GRID`]: about 40 µs a step).
+    Brush {
+        /// Strips across the patch (1 to [`nhsim_contact::brush::MAX_STRIPS`]).
+        strips: usize,
+        /// Elements along each strip.
+        elements: usize,
+    },
 }
 
 impl Default for ContactParams {
@@ -93,6 +113,7 @@ impl Default for ContactParams {
             bristle_damping_s: 2e-6,
             gross_slip_creepage: 0.01,
             creep_override: [None; 4],
+            traction: TractionModel::ClosedForm,
         }
     }
 }

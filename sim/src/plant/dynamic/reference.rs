@@ -370,7 +370,7 @@ impl Steady<'_> {
         let law = &contact.law;
         match self.laws[k] {
             SteadyLaw::Runtime => {
-                let t = law.steady(
+                let t = contact.steady(
                     &ContactKinematics {
                         slip_velocity: [slip_roll, slip_lat],
                         spin_rate: spin,

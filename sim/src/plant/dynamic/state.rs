@@ -4,6 +4,7 @@
 //! statistics in the [`super::recorder::Recorder`], scratch in the steppers. A state is `Clone`:
 //! taking a step again is restoring a copy.
 
+use nhsim_contact::brush::BrushState;
 use nhsim_contact::BristleState;
 use rapier3d_f64::math::{Rotation, Vector};
 
@@ -62,6 +63,10 @@ pub struct State {
     pub qd: Vec<f64>,
     /// The gears, one per joint.
     pub gears: Vec<GearState>,
+    /// Each contact's brush, gear by gear in [`super::CONTACT_NAMES`] order, when the
+    /// contacts' traction is Kalker's simplified theory ([`super::TractionModel::Brush`]);
+    /// empty otherwise (each wheel's [`WheelState::bristle`] is then the contact's state).
+    pub brush: Vec<BrushState>,
 }
 
 impl Clone for State {
@@ -71,6 +76,7 @@ impl Clone for State {
             q: self.q.clone(),
             qd: self.qd.clone(),
             gears: self.gears.clone(),
+            brush: self.brush.clone(),
         }
     }
 
@@ -81,5 +87,6 @@ impl Clone for State {
         self.q.clone_from(&source.q);
         self.qd.clone_from(&source.qd);
         self.gears.clone_from(&source.gears);
+        self.brush.clone_from(&source.brush);
     }
 }
