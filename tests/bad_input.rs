@@ -124,7 +124,7 @@ fn catalogue() -> Vec<Case> {
         },
     ];
     // Zero and negative radii, masses and stiffnesses: each names its field and (0, ∞).
-    for (key, bad) in [
+    let ranges = [
         ("ball_radius_m", "0.0"),
         ("ball_radius_m", "-0.019"),
         ("wheel_radius_m", "-0.01"),
@@ -177,19 +177,11 @@ fn catalogue() -> Vec<Case> {
         ("wheel_radius_m", "0.05"),
         ("ball_radius_m", "0.004"),
         ("wheel_width_m", "0.04"),
-    ] {
-        let src = rig_with(&format!("{key} = {bad}"));
-        let line = line_of(&src, &format!("{key} = {bad}"));
-        let field: &'static str = Box::leak(format!("dynamic.{key}").into_boxed_str());
-        v.push(Case {
-            what: field,
-            bytes: src.into_bytes(),
-            at: Some((line, field)),
-            needle: "allowed",
-        });
-    }
-    // The brush's grid: whole numbers from 2, and only with the brush.
-    for (law, key, bad, needle) in [
+    ];
+    // (lines before the key, key, value, needle). The brush's grid: whole numbers from 2, and
+    // only with the brush.
+    let ranges = ranges.into_iter().map(|(k, b)| ("", k, b, "allowed"));
+    for (law, key, bad, needle) in ranges.chain([
         ("traction_law = \"brush\"\n", "brush_strips", "1", "allowed"),
         (
             "traction_law = \"brush\"\n",
@@ -204,7 +196,7 @@ fn catalogue() -> Vec<Case> {
             "allowed",
         ),
         ("", "brush_elements", "16", "traction_law = \"brush\""),
-    ] {
+    ]) {
         let src = rig_with(&format!("{law}{key} = {bad}"));
         let line = line_of(&src, &format!("{key} = {bad}"));
         let field: &'static str = Box::leak(format!("dynamic.{key}").into_boxed_str());

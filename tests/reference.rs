@@ -6,10 +6,12 @@ use nhsim::cmd::simulate;
 use nhsim_scenes::builtin::{builtin_path, BUILTIN};
 use nhsim_scenes::schema::PlantKind;
 use nhsim_scenes::Scene;
+use nhsim_sim::plant::dynamic::reference::RigSteady;
 use nhsim_sim::plant::dynamic::reference::SteadyLaw::{Fastsim, Runtime};
 use nhsim_sim::plant::dynamic::Integrator;
 
-fn rig(alpha_deg: f64, preload_n: f64, load_n_m: f64) -> Scene {
+/// gear/rig at α, preload and load, with `dynamic` (lines) added to its `[dynamic]` table.
+fn rig_with(alpha_deg: f64, preload_n: f64, load_n_m: f64, dynamic: &str) -> Scene {
     let src = BUILTIN.iter().find(|(n, _)| *n == "gear/rig").unwrap().1;
     let text = src
         .replace("alpha_deg = 30.0", &format!("alpha_deg = {alpha_deg}"))
@@ -17,8 +19,26 @@ fn rig(alpha_deg: f64, preload_n: f64, load_n_m: f64) -> Scene {
         .replace(
             "load_torque_n_m = 0.0005",
             &format!("load_torque_n_m = {load_n_m}"),
-        );
+        )
+        .replace("[dynamic]\n", &format!("[dynamic]\n{dynamic}"));
     Scene::parse("gear/rig", &builtin_path("gear/rig"), &text).unwrap()
+}
+
+fn rig(alpha_deg: f64, preload_n: f64, load_n_m: f64) -> Scene {
+    rig_with(alpha_deg, preload_n, load_n_m, "")
+}
+
+/// The plant's ratio error on `scene`, the steady state of its own law and the FASTSIM
+/// reference's.
+fn measure(scene: &Scene) -> (f64, RigSteady, RigSteady) {
+    let s = simulate(scene, PlantKind::Dynamic, &mut []).unwrap();
+    let plant = s.rig_ratio_error().expect("measured");
+    let law = scene.model.rig_steady([Runtime; 5]).unwrap();
+    let fs = scene
+        .model
+        .rig_steady_from([Fastsim; 5], Some(&law))
+        .unwrap();
+    (plant, law, fs)
 }
 
 /// The plant's ratio error is within 15 % of the FASTSIM reference's (plus 2e-6) in every
@@ -38,11 +58,7 @@ fn the_plant_agrees_with_the_quasi_static_fastsim_reference() {
                 for load in [0.00005, 0.0005] {
                     let mut scene = rig(alpha, n, load);
                     scene.set_integrator(integrator);
-                    let s = simulate(&scene, PlantKind::Dynamic, &mut []).unwrap();
-                    let plant = s.rig_ratio_error().expect("measured");
-                    let m = &scene.model;
-                    let law = m.rig_steady([Runtime; 5]).unwrap();
-                    let fs = m.rig_steady_from([Fastsim; 5], Some(&law)).unwrap();
+                    let (plant, law, fs) = measure(&scene);
                     let case = format!("{integrator:?} α {alpha}° {n} N {load} N·m");
                     assert!(
                         (plant - fs.ratio_error).abs() <= 0.15 * fs.ratio_error.abs() + 2e-6,
@@ -89,20 +105,13 @@ fn the_plant_agrees_with_the_quasi_static_fastsim_reference() {
 #[test]
 fn on_flat_rims_spin_saturated_creep_agrees_with_the_fastsim_reference() {
     for n in [50.0, 120.0] {
-        let src = BUILTIN.iter().find(|(n, _)| *n == "gear/rig").unwrap().1;
-        let text = src
-            .replace("alpha_deg = 30.0", "alpha_deg = 80.0")
-            .replace("preload_n = 50.0", &format!("preload_n = {n}"))
-            .replace(
-                "[dynamic]\n",
-                "[dynamic]\nflat_rim = true\ntraction_law = \"closed_form\"\n",
-            );
-        let scene = Scene::parse("gear/rig", &builtin_path("gear/rig"), &text).unwrap();
-        let s = simulate(&scene, PlantKind::Dynamic, &mut []).unwrap();
-        let plant = s.rig_ratio_error().expect("measured");
-        let m = &scene.model;
-        let law = m.rig_steady([Runtime; 5]).unwrap();
-        let fs = m.rig_steady_from([Fastsim; 5], Some(&law)).unwrap();
+        let scene = rig_with(
+            80.0,
+            n,
+            0.0005,
+            "flat_rim = true\ntraction_law = \"closed_form\"\n",
+        );
+        let (plant, _, fs) = measure(&scene);
         assert!(
             (plant - fs.ratio_error).abs() <= 0.15 * fs.ratio_error.abs() + 2e-6,
             "{n} N: plant {plant:e}, FASTSIM reference {:e}",
@@ -132,22 +141,9 @@ fn on_flat_rims_the_brush_agrees_with_the_fastsim_reference() {
     }
     let mut worst: f64 = 0.0;
     for (integrator, alpha, n, load) in cases {
-        let src = BUILTIN.iter().find(|(n, _)| *n == "gear/rig").unwrap().1;
-        let text = src
-            .replace("alpha_deg = 30.0", &format!("alpha_deg = {alpha}"))
-            .replace("preload_n = 50.0", &format!("preload_n = {n}"))
-            .replace(
-                "load_torque_n_m = 0.0005",
-                &format!("load_torque_n_m = {load}"),
-            )
-            .replace("[dynamic]\n", "[dynamic]\nflat_rim = true\n");
-        let mut scene = Scene::parse("gear/rig", &builtin_path("gear/rig"), &text).unwrap();
+        let mut scene = rig_with(alpha, n, load, "flat_rim = true\n");
         scene.set_integrator(integrator);
-        let s = simulate(&scene, PlantKind::Dynamic, &mut []).unwrap();
-        let plant = s.rig_ratio_error().expect("measured");
-        let m = &scene.model;
-        let law = m.rig_steady([Runtime; 5]).unwrap();
-        let fs = m.rig_steady_from([Fastsim; 5], Some(&law)).unwrap();
+        let (plant, law, fs) = measure(&scene);
         let case = format!("{integrator:?} α {alpha}° {n} N {load} N·m");
         let allowance = 0.15 * fs.ratio_error.abs() + 2e-6;
         let gap = (plant - fs.ratio_error).abs() / allowance;

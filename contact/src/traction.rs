@@ -246,30 +246,6 @@ impl TractionLaw {
         t
     }
 
-    /// How much traction the contact passes before it slips grossly: the steady tangential
-    /// force's component against the slip when it slips at `slip_speed` [m/s] in the unit
-    /// direction `dir` (rolling, lateral) while rolling at `rolling_speed` [m/s] and spinning
-    /// at `spin_rate` [rad/s] — spin takes its share of the friction budget, and the lateral
-    /// force spin itself drives (C₂₃) helps one way and hinders the other [N].
-    pub fn capacity(
-        &self,
-        patch: &Patch,
-        rolling_speed: f64,
-        slip_speed: f64,
-        spin_rate: f64,
-        surfaces_along_x: bool,
-        dir: [f64; 2],
-    ) -> f64 {
-        let kin = ContactKinematics {
-            slip_velocity: [slip_speed * dir[0], slip_speed * dir[1]],
-            spin_rate,
-            rolling_speed,
-            surfaces_along_x,
-        };
-        let f = self.steady(&kin, patch).force;
-        (-(f[0] * dir[0] + f[1] * dir[1])).max(0.0)
-    }
-
     /// Advances `state` by `dt` under `kin` on `patch`, returning the traction.
     ///
     /// Backward Euler of u̇ = s − V S R u − γ P u (see the module's documentation): with
@@ -499,6 +475,30 @@ impl TractionLaw {
 }
 
 /// √(x² + y²), without the cost of `hypot` where the squares cannot overflow or underflow.
+/// How much traction a contact passes before it slips grossly, of the law whose steady state
+/// `steady` gives ([`TractionLaw::steady`], or the brush's): the steady force's component
+/// against the slip when it slips at `slip_speed` [m/s] in the unit direction `dir` (rolling,
+/// lateral) while rolling at `rolling_speed` [m/s] and spinning at `spin_rate` [rad/s] — spin
+/// takes its share of the friction budget, and the lateral force spin itself drives (C₂₃)
+/// helps one way and hinders the other [N].
+pub fn capacity_of(
+    steady: impl FnOnce(&ContactKinematics) -> Traction,
+    rolling_speed: f64,
+    slip_speed: f64,
+    spin_rate: f64,
+    surfaces_along_x: bool,
+    dir: [f64; 2],
+) -> f64 {
+    let kin = ContactKinematics {
+        slip_velocity: [slip_speed * dir[0], slip_speed * dir[1]],
+        spin_rate,
+        rolling_speed,
+        surfaces_along_x,
+    };
+    let f = steady(&kin).force;
+    (-(f[0] * dir[0] + f[1] * dir[1])).max(0.0)
+}
+
 fn norm2(x: f64, y: f64) -> f64 {
     let m = x.abs().max(y.abs());
     if m < 1e150 && m > 1e-150 {
@@ -1273,9 +1273,16 @@ mod tests {
     fn capacity_is_coulomb_without_spin_and_less_with_it() {
         let (law, patch) = setup(50.0);
         let mu_n = law.mu * 50.0;
-        let plain = law.capacity(&patch, 1.0, 0.05, 0.0, false, [1.0, 0.0]);
+        let plain = capacity_of(|k| law.steady(k, &patch), 1.0, 0.05, 0.0, false, [1.0, 0.0]);
         assert!((plain / mu_n - 1.0).abs() < 1e-9, "{plain} vs {mu_n}");
-        let spun = law.capacity(&patch, 1.0, 0.01, 300.0, false, [1.0, 0.0]);
+        let spun = capacity_of(
+            |k| law.steady(k, &patch),
+            1.0,
+            0.01,
+            300.0,
+            false,
+            [1.0, 0.0],
+        );
         assert!(spun < 0.9 * mu_n && spun > 0.0, "{spun}");
         let kin = ContactKinematics {
             slip_velocity: [2e-5, 0.0],

@@ -156,39 +156,6 @@ impl ContactModel {
         }
     }
 
-    /// How much traction a contact passes before it slips grossly, by [`Self::steady`]: the
-    /// steady force's component against a slip at `slip_speed` [m/s] in the unit direction
-    /// `dir` (rolling, lateral) while rolling at `rolling_speed` [m/s] and spinning at
-    /// `spin_rate` [rad/s] [N] (as [`TractionLaw::capacity`]).
-    pub fn capacity(
-        &self,
-        patch: &Patch,
-        rolling_speed: f64,
-        slip_speed: f64,
-        spin_rate: f64,
-        surfaces_along_x: bool,
-        dir: [f64; 2],
-    ) -> f64 {
-        if self.brush.is_none() {
-            return self.law.capacity(
-                patch,
-                rolling_speed,
-                slip_speed,
-                spin_rate,
-                surfaces_along_x,
-                dir,
-            );
-        }
-        let kin = ContactKinematics {
-            slip_velocity: [slip_speed * dir[0], slip_speed * dir[1]],
-            spin_rate,
-            rolling_speed,
-            surfaces_along_x,
-        };
-        let f = self.steady(&kin, patch).force;
-        (-(f[0] * dir[0] + f[1] * dir[1])).max(0.0)
-    }
-
     /// τ_max at peak pressure p₀ [Pa].
     pub fn tau_max(&self, p0: f64) -> f64 {
         self.shear.tau_over_p0 * p0

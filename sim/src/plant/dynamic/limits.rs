@@ -61,7 +61,14 @@ impl GearModel {
         }
         let slip = (self.contact.gross_slip_creepage * speed).max(GROSS_SLIP_MIN_SPEED_MPS);
         let patch = self.contact.hertz.patch(normal);
-        self.contact.capacity(&patch, speed, slip, spin, along, dir)
+        nhsim_contact::traction::capacity_of(
+            |kin| self.contact.steady(kin, &patch),
+            speed,
+            slip,
+            spin,
+            along,
+            dir,
+        )
     }
 
     /// Margins of the demand `d` at s̈ = `u`, ṡ = `sd`.
