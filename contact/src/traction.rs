@@ -474,7 +474,6 @@ impl TractionLaw {
     }
 }
 
-/// √(x² + y²), without the cost of `hypot` where the squares cannot overflow or underflow.
 /// How much traction a contact passes before it slips grossly, of the law whose steady state
 /// `steady` gives ([`TractionLaw::steady`], or the brush's): the steady force's component
 /// against the slip when it slips at `slip_speed` [m/s] in the unit direction `dir` (rolling,
@@ -499,6 +498,7 @@ pub fn capacity_of(
     (-(f[0] * dir[0] + f[1] * dir[1])).max(0.0)
 }
 
+/// √(x² + y²), without the cost of `hypot` where the squares cannot overflow or underflow.
 fn norm2(x: f64, y: f64) -> f64 {
     let m = x.abs().max(y.abs());
     if m < 1e150 && m > 1e-150 {

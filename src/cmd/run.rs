@@ -241,14 +241,19 @@ fn traction_note(scene: &Scene, plant: PlantKind) -> Option<String> {
             b.elements,
             if flat {
                 format!(
-                    ", and the default on flat rims: on their ellipse the closed-form law agrees with FASTSIM only within about {FLAT_RIM_AGREEMENT:.2} of the friction budget (μN; μNc for the spin moment), against {CROWNED_RIM_AGREEMENT:.2} on a crowned rim's circle"
+                    ", and the default on a flat-rimmed rig: on its ellipse the closed-form law agrees with FASTSIM only within about {FLAT_RIM_AGREEMENT:.2} of the friction budget (μN; μNc for the spin moment), against {CROWNED_RIM_AGREEMENT:.2} on a crowned rim's circle"
                 )
             } else {
                 String::new()
             }
         )),
         (None, true) => Some(format!(
-            "note: flat rims on the closed-form traction law: it agrees with FASTSIM within {CROWNED_RIM_AGREEMENT:.2} of the friction budget (μN; μNc for the spin moment) on a crowned rim's circular patch, on a flat rim's ellipse only within about {FLAT_RIM_AGREEMENT:.2} (partial slip under spin); traction_law = \"brush\", the default on flat rims, runs FASTSIM itself (docs/contact.md)"
+            "note: flat rims on the closed-form traction law: it agrees with FASTSIM within {CROWNED_RIM_AGREEMENT:.2} of the friction budget (μN; μNc for the spin moment) on a crowned rim's circular patch, on a flat rim's ellipse only within about {FLAT_RIM_AGREEMENT:.2} (partial slip under spin); {} (docs/contact.md)",
+            if scene.model.is_rig() {
+                "traction_law = \"brush\", a flat-rimmed rig's default, runs FASTSIM itself"
+            } else {
+                "the brush, FASTSIM itself, is validated on the rig only"
+            }
         )),
         (None, false) => None,
     }
@@ -439,9 +444,10 @@ mod tests {
     use nhsim_scenes::{read_source, Scene};
 
     /// A rig with flat rims runs on the brush by default and is told why and what it costs; on
-    /// the closed form it is told how far that law is validated on their patch; on its crowned
-    /// rims (the shipped scenes') nothing is said unless the brush is asked for, and the
-    /// kinematic plant has no contacts to speak of.
+    /// the closed form it is told how far that law is validated on their patch, as is an arm
+    /// with flat rims, which takes the closed form; on crowned rims (the shipped scenes')
+    /// nothing is said unless the brush is asked for, and the kinematic plant has no contacts
+    /// to speak of.
     #[test]
     fn runs_are_told_which_traction_law_their_contacts_take() {
         let text = read_source("gear/rig").unwrap().text;
@@ -472,6 +478,13 @@ mod tests {
         let brush = with("traction_law = \"brush\"\nbrush_strips = 20");
         let line = traction_note(&brush, PlantKind::Dynamic).unwrap();
         assert!(line.contains("20 × 64") && !line.contains("flat"), "{line}");
+        // An arm with flat rims takes the closed form, and is told why.
+        let arm = read_source("paper/expA-dynamic").unwrap().text;
+        let arm = arm.replace("[dynamic]\n", "[dynamic]\nflat_rim = true\n");
+        let arm = Scene::parse("arm", "arm.toml", &arm).unwrap();
+        assert!(arm.model.contact.brush.is_none());
+        let line = traction_note(&arm, PlantKind::Dynamic).unwrap();
+        assert!(line.contains("validated on the rig only"), "{line}");
     }
 
     /// A fraction too small for the places shown reads as under the last place, not as zero;

@@ -304,7 +304,8 @@ impl ExactStepper {
         }
     }
 
-    /// The five contact forces of every gear, from the bristle states in `state`.
+    /// The five contact forces of every gear, from the contacts' states in `state` (the
+    /// bristles', or the brushes').
     fn contacts(
         &mut self,
         model: &GearModel,

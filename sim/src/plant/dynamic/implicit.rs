@@ -18,7 +18,9 @@
 //!    w = J V its normal approach rate, rolling and lateral slip velocities and spin rate;
 //! 4. *Newton*: each contact's forces f = (N, F_roll, F_lat, M_spin) on the ball at the iterate —
 //!    N Hunt–Crossley at the step's end, δ′ = δ − dt w_n ([`nhsim_contact::HuntCrossley`]), the
-//!    traction [`nhsim_contact::TractionLaw::step`] from the step's start state — and their
+//!    traction [`nhsim_contact::TractionLaw::step`] (or the brush's,
+//!    [`nhsim_contact::brush::BrushLaw::step`], into a scratch copy) from the step's start
+//!    state — and their
 //!    stiffnesses: dN/dw_n = −(dt ∂N/∂δ + ∂N/∂δ̇) and the law's own
 //!    ([`nhsim_contact::Traction::secant`]: the stuck bristle's, or while sliding the secant on
 //!    the friction budget; a contact that slid at the previous iterate too uses the slope the

@@ -1,6 +1,7 @@
 //! The dynamic plant's integrated state, and nothing else: time, the joint angles and rates,
 //! and per gear the free ball, each wheel's spin about its axle with its contact's elastic
-//! (bristle) state, and each spring tip's travel. Constants live in the [`super::GearModel`],
+//! (bristle) state, and each spring tip's travel; and each contact's brush, when the contacts
+//! take Kalker's simplified theory in time. Constants live in the [`super::GearModel`],
 //! statistics in the [`super::recorder::Recorder`], scratch in the steppers. A state is `Clone`:
 //! taking a step again is restoring a copy.
 
@@ -81,7 +82,7 @@ impl Clone for State {
     }
 
     /// Into the vectors `self` already holds: the plant backs its state up every step, and the
-    /// derived `clone_from` would allocate three vectors each time.
+    /// derived `clone_from` would allocate four vectors each time.
     fn clone_from(&mut self, source: &Self) {
         self.t = source.t;
         self.q.clone_from(&source.q);
