@@ -400,7 +400,7 @@ fn catalogue() -> Vec<Case> {
             "rig.duration_s",
             "shorter than one time step",
         ),
-        // The brush is validated on the rig: an arm is refused it, naming the law it may take.
+        // An arm on the implicit integrator is refused the brush, naming the law it may take.
         (
             "the brush on an arm",
             edit(

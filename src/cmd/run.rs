@@ -252,7 +252,7 @@ fn traction_note(scene: &Scene, plant: PlantKind) -> Option<String> {
             if scene.model.is_rig() {
                 "traction_law = \"brush\", a flat-rimmed rig's default, runs FASTSIM itself"
             } else {
-                "the brush, FASTSIM itself, is validated on the rig only"
+                "on a manipulator the brush, FASTSIM itself, runs on the exact integrator only (traction_law = \"brush\" with integrator = \"exact\")"
             }
         )),
         (None, false) => None,
@@ -484,7 +484,7 @@ mod tests {
         let arm = Scene::parse("arm", "arm.toml", &arm).unwrap();
         assert!(arm.model.contact.brush.is_none());
         let line = traction_note(&arm, PlantKind::Dynamic).unwrap();
-        assert!(line.contains("validated on the rig only"), "{line}");
+        assert!(line.contains("exact integrator only"), "{line}");
     }
 
     /// A fraction too small for the places shown reads as under the last place, not as zero;
