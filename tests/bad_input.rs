@@ -5,7 +5,6 @@ use assert_cmd::Command;
 
 const RIG: &str = include_str!("../scenes/builtin/gear/rig.toml");
 const SIM1: &str = include_str!("../scenes/builtin/paper/sim1.toml");
-const EXPA_DYNAMIC: &str = include_str!("../scenes/builtin/paper/expA-dynamic.toml");
 
 /// One catalogue entry: the scene bytes, and what the message must name (line, field), if a
 /// field is at fault.
@@ -399,18 +398,6 @@ fn catalogue() -> Vec<Case> {
             "duration_s = 1e-300",
             "rig.duration_s",
             "shorter than one time step",
-        ),
-        // An arm on the implicit integrator is refused the brush, naming the law it may take.
-        (
-            "the brush on an arm",
-            edit(
-                EXPA_DYNAMIC,
-                "preload_n = 50.0",
-                "preload_n = 50.0\ntraction_law = \"brush\"",
-            ),
-            "traction_law",
-            "dynamic.traction_law",
-            "closed_form",
         ),
         (
             "two law tables",

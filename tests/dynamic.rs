@@ -511,3 +511,30 @@ fn a_scene_creep_coefficient_sets_the_longitudinal_creep() {
         "load part {creep} → {creep_stiff} with C₁₁ doubled"
     );
 }
+
+/// The brush on an arm: paper/expA-dynamic's first 0.1 s on a 16 × 16 brush lands where the
+/// closed form does (final angles within 0.01°; measured 0.002°), with no contact slipping
+/// grossly but for a moment in the start's velocity step (under 0.1 % of the run, as on the
+/// closed form) and every implicit step converged — the implicit integrator linearises the
+/// brush with its own secant, the step's derivative.
+#[test]
+fn the_brush_on_an_arm_lands_where_the_closed_form_does() {
+    let short = |keys: &str| {
+        let text = src("paper/expA-dynamic")
+            .replace("[simulation]", "[simulation]\nduration_s = 0.1")
+            .replace("[dynamic]", &format!("[dynamic]\n{keys}"));
+        run_src("paper/expA-dynamic", &text, PlantKind::Dynamic)
+    };
+    let brush = short("traction_law = \"brush\"\nbrush_strips = 16\nbrush_elements = 16");
+    let closed = short("");
+    assert_same_landing(&brush, &closed, 0.01);
+    let gross = |s: &RunSummary| s.dynamic.as_ref().unwrap().max_gross_slip_fraction;
+    eprintln!(
+        "gross slip: brush {}, closed form {}",
+        gross(&brush),
+        gross(&closed)
+    );
+    // The start's velocity step slides the input wheel for a moment on either law.
+    assert!(gross(&brush) < 1e-3 && gross(&closed) < 1e-3);
+    assert_eq!(newton(&brush).unconverged_steps, 0);
+}

@@ -284,7 +284,7 @@ pub enum TractionLawSpec {
     /// The closed-form bristle law (fast; within 0.10 μN of FASTSIM on crowned rims).
     ClosedForm,
     /// Kalker's simplified theory in time: FASTSIM's steady state at every contact (about 200
-    /// times the closed form's cost per contact; on a manipulator on the exact integrator only).
+    /// times the closed form's cost per contact).
     Brush,
 }
 
@@ -354,9 +354,8 @@ pub struct DynamicSpec {
     /// Creepage (slip speed / rolling speed) above which a sliding contact counts as gross
     /// slip (default 0.01).
     pub gross_slip_creepage: Option<f64>,
-    /// The contacts' tangential traction law: `closed_form` or `brush` (on a manipulator with
-    /// `integrator = "exact"` only; default: `brush` on a rig with flat rims, `closed_form`
-    /// otherwise).
+    /// The contacts' tangential traction law: `closed_form` or `brush` (default: `brush` on a
+    /// rig with flat rims, `closed_form` otherwise).
     pub traction_law: Option<TractionLawSpec>,
     /// The brush's strips across the patch (a whole number, 2 to 128; default 64).
     pub brush_strips: Option<f64>,

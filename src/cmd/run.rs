@@ -252,7 +252,7 @@ fn traction_note(scene: &Scene, plant: PlantKind) -> Option<String> {
             if scene.model.is_rig() {
                 "traction_law = \"brush\", a flat-rimmed rig's default, runs FASTSIM itself"
             } else {
-                "on a manipulator the brush, FASTSIM itself, runs on the exact integrator only (traction_law = \"brush\" with integrator = \"exact\")"
+                "traction_law = \"brush\" runs FASTSIM itself, at some hundred times the cost a contact"
             }
         )),
         (None, false) => None,
@@ -484,7 +484,7 @@ mod tests {
         let arm = Scene::parse("arm", "arm.toml", &arm).unwrap();
         assert!(arm.model.contact.brush.is_none());
         let line = traction_note(&arm, PlantKind::Dynamic).unwrap();
-        assert!(line.contains("exact integrator only"), "{line}");
+        assert!(line.contains("hundred times the cost"), "{line}");
     }
 
     /// A fraction too small for the places shown reads as under the last place, not as zero;

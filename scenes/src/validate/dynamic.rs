@@ -206,21 +206,13 @@ pub(crate) fn dynamic(
     )?;
     // The closed-form law meets FASTSIM within 0.10 μN on a crowned rim's circular patch, on a
     // flat rim's ellipse only within 0.24 (docs/contact.md): there the brush, FASTSIM itself,
-    // is the rig's default. On an arm the implicit integrator's Newton iterations do not
-    // converge with it, and the steps it accepts at its iteration limit slip grossly (the
-    // exact integrator runs it as the closed form's), so an arm takes the closed form unless
-    // it asks for the brush on the exact integrator.
+    // is the rig's default. An arm, whose contacts it would slow some hundred times, takes the
+    // closed form unless it asks for the brush.
     use crate::schema::TractionLawSpec;
     let law = d.traction_law.unwrap_or(match (g.rim, arm) {
         (RimProfile::Flat, None) => TractionLawSpec::Brush,
         _ => TractionLawSpec::ClosedForm,
     });
-    if law == TractionLawSpec::Brush && arm.is_some() && p.integrator == Integrator::Implicit {
-        return Err(v.err(
-            &f("traction_law"),
-            "\"brush\" on a manipulator needs integrator = \"exact\": the implicit integrator's steps with it do not converge and slip grossly (allowed here: \"closed_form\")",
-        ));
-    }
     p.contact.traction = match law {
         TractionLawSpec::Brush => {
             // Below 2 strips or elements a brush has no interior; past 128 × 512 a contact's

@@ -972,11 +972,14 @@ fn evaluate(
     let f = [normal, tr.force[0], tr.force[1], tr.spin_torque];
     let mut k = [kn, tr.secant[0], tr.secant[1], tr.secant[2]];
     let saturating = |t: &nhsim_contact::Traction| t.sliding || t.utilisation > SECANT_FROM_USE;
-    if saturating(&tr) && saturating(&lin.eval.tr) && slope {
+    if saturating(&tr) && saturating(&lin.eval.tr) && slope && contact.brush.is_none() {
         // Sliding, or saturating, at two iterates: the slope the law showed between them (a
-        // 1-D secant per component), bounded by the stuck stiffness and zero. The law's own
-        // secant holds its saturation fixed, and over-predicts how much a force near or on its
-        // budget can still change.
+        // 1-D secant per component), bounded by the stuck stiffness and zero. The closed-form
+        // law's own secant holds its saturation fixed, and over-predicts how much a force near
+        // or on its budget can still change. The brush's is the step's derivative, its sliding
+        // elements turning on their bound, and keeps it: on an arm the slope between iterates
+        // left Newton short at 106 of 974 steps of paper/expA-dynamic's first 0.1 s, with
+        // gross slip at every gear's OW₂; the brush's own secant converges at every step.
         for r in 1..4 {
             let dw = w[r] - lin.eval.w_prev[r];
             if dw.abs() > 1e-12 * (w[r].abs() + 1e-9) {
