@@ -81,6 +81,19 @@ impl Default for CreepCoefficients {
     }
 }
 
+impl From<CreepCoefficients> for crate::kalker::KalkerCoefficients {
+    /// The law's coefficients (Kalker's, or a scene's override) as FASTSIM and the brush take
+    /// them.
+    fn from(c: CreepCoefficients) -> Self {
+        Self {
+            c11: c.c11,
+            c22: c.c22,
+            c23: c.c23,
+            c33: c.c33,
+        }
+    }
+}
+
 impl From<crate::kalker::KalkerCoefficients> for CreepCoefficients {
     /// Kalker's coefficients of a patch, as the law takes them.
     fn from(k: crate::kalker::KalkerCoefficients) -> Self {

@@ -39,18 +39,28 @@ pub(crate) fn dynamic(
         let x = x.unwrap_or(default);
         v.range(&f(k), x, lo, hi, true).map(|_| x)
     };
-    // A count written as a number: a whole number in 1..=hi.
-    let whole = |k: &str, x: Option<f64>, default: usize, hi: usize| -> Result<usize, SceneError> {
+    // A count written as a number: a whole number in lo..=hi.
+    let whole_from = |k: &str,
+                      x: Option<f64>,
+                      default: usize,
+                      lo: usize,
+                      hi: usize|
+     -> Result<usize, SceneError> {
         let x = x.unwrap_or(default as f64);
-        v.range(&f(k), x, 1.0, hi as f64, true)?;
+        v.range(&f(k), x, lo as f64, hi as f64, true)?;
         if x.fract() != 0.0 {
             return Err(v.err(
                 &f(k),
-                format!("must be a whole number (allowed: 1, 2, …, {hi})"),
+                format!(
+                    "must be a whole number (allowed: {lo}, {}, …, {hi})",
+                    lo + 1
+                ),
             ));
         }
         Ok(x as usize)
     };
+    let whole =
+        |k: &str, x: Option<f64>, default: usize, hi: usize| whole_from(k, x, default, 1, hi);
     let k_gears: Vec<f64> = match arm {
         Some(a) => a.gears.as_slice().to_vec(),
         None => vec![1.0, 1.0],
@@ -216,28 +226,11 @@ pub(crate) fn dynamic(
     p.contact.traction = match law {
         TractionLawSpec::Brush => {
             // Below 2 strips or elements a brush has no interior; past 128 × 512 a contact's
-            // state is a megabyte. The default is the coarsest grid whose creep under
-            // saturated spin is FASTSIM's within 3 % (docs/contact.md).
+            // state is a megabyte. The default is a grid whose creep under saturated spin is
+            // FASTSIM's within 3 % (docs/contact.md).
             let (ns, ne) = BrushLaw::DEFAULT_GRID;
-            let mut grid = [0usize; 2];
-            for (i, (k, x, default, hi)) in [
-                ("brush_strips", d.brush_strips, ns, MAX_STRIPS),
-                ("brush_elements", d.brush_elements, ne, 512),
-            ]
-            .into_iter()
-            .enumerate()
-            {
-                let x = x.unwrap_or(default as f64);
-                v.range(&f(k), x, 2.0, hi as f64, true)?;
-                if x.fract() != 0.0 {
-                    return Err(v.err(
-                        &f(k),
-                        format!("must be a whole number (allowed: 2, 3, …, {hi})"),
-                    ));
-                }
-                grid[i] = x as usize;
-            }
-            let [strips, elements] = grid;
+            let strips = whole_from("brush_strips", d.brush_strips, ns, 2, MAX_STRIPS)?;
+            let elements = whole_from("brush_elements", d.brush_elements, ne, 2, 512)?;
             TractionModel::Brush { strips, elements }
         }
         TractionLawSpec::ClosedForm => {

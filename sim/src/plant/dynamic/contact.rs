@@ -5,7 +5,6 @@
 
 use super::params::{DynamicParams, TractionModel};
 use nhsim_contact::brush::BrushLaw;
-use nhsim_contact::kalker::KalkerCoefficients;
 use nhsim_contact::{
     allowable_normal_force, ball_on_rim, BallOnWheel, ContactKinematics, ContactModuli,
     CreepCoefficients, HertzContact, HertzMethod, HuntCrossley, MaxShear, Patch, RimProfile,
@@ -93,18 +92,7 @@ impl ContactModel {
             TractionModel::Brush { strips, elements } => Some((strips, elements)),
         }
         .map(|(strips, elements)| {
-            let c = law.creep;
-            let mut b = BrushLaw::new(
-                law.mu,
-                moduli.g_combined,
-                KalkerCoefficients {
-                    c11: c.c11,
-                    c22: c.c22,
-                    c23: c.c23,
-                    c33: c.c33,
-                },
-                law.spin_coeff,
-            );
+            let mut b = BrushLaw::new(law.mu, moduli.g_combined, law.creep.into(), law.spin_coeff);
             (b.strips, b.elements) = (strips, elements);
             b
         });

@@ -24,7 +24,6 @@ use super::model::{GearModel, IW, OW1, OW2, SW1, SW2};
 use super::state::GearState;
 use nalgebra::{DMatrix, DVector};
 use nhsim_contact::fastsim::Fastsim;
-use nhsim_contact::kalker::KalkerCoefficients;
 use nhsim_contact::ContactKinematics;
 use rapier3d_f64::math::Vector;
 
@@ -382,19 +381,13 @@ impl Steady<'_> {
                 (t.force[0], t.force[1], t.spin_torque)
             }
             SteadyLaw::Fastsim => {
-                let cr = law.creep;
                 let fs = Fastsim::new(
                     patch.a_x,
                     patch.a_y,
                     normal,
                     law.mu,
                     law.moduli.g_combined,
-                    KalkerCoefficients {
-                        c11: cr.c11,
-                        c22: cr.c22,
-                        c23: cr.c23,
-                        c33: cr.c33,
-                    },
+                    law.creep.into(),
                 );
                 let v = speed.max(1e-12);
                 // FASTSIM's x runs against the surfaces' passage (particles enter at x = +a):
