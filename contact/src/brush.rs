@@ -198,7 +198,34 @@ impl BrushLaw {
         patch: &Patch,
         dt: f64,
     ) -> Traction {
-        self.advance(state, kin, patch, Some(dt))
+        self.advance(None, state, kin, patch, Some(dt))
+    }
+
+    /// [`Self::step`] from `start` into `out`, `start` left as it is: what an implicit
+    /// integrator's Newton iterations take, each from the step's start, without copying the
+    /// start into a scratch state first.
+    pub fn step_from(
+        &self,
+        start: &BrushState,
+        out: &mut BrushState,
+        kin: &ContactKinematics,
+        patch: &Patch,
+        dt: f64,
+    ) -> Traction {
+        let grid = self.grid();
+        if start.grid != grid || start.traction.len() != grid.0 * grid.1 {
+            // Another grid's start: afresh, as `step` takes it.
+            out.grid = (0, 0);
+            return self.advance(None, out, kin, patch, Some(dt));
+        }
+        if !(dt >= 0.0 && dt.is_finite()) {
+            out.clone_from(start);
+            return Traction::default();
+        }
+        out.traction.resize(start.traction.len(), [0.0; 2]);
+        out.creepage = start.creepage;
+        out.grid = start.grid;
+        self.advance(Some(&start.traction), out, kin, patch, Some(dt))
     }
 
     /// The steady state under constant kinematics: FASTSIM's march on the brush's grid, the
@@ -218,12 +245,15 @@ impl BrushLaw {
                 kin.spin_rate / v,
             ];
         }
-        self.advance(&mut st, kin, patch, None)
+        self.advance(None, &mut st, kin, patch, None)
     }
 
     /// One pass over the elements: a step of `dt`, or the steady state (`None`).
+    /// `from`: the tractions to step from when they are not `state`'s own (which it then
+    /// holds only for the result).
     fn advance(
         &self,
+        from: Option<&[[f64; 2]]>,
         state: &mut BrushState,
         kin: &ContactKinematics,
         patch: &Patch,
@@ -334,7 +364,8 @@ impl BrushLaw {
             let row = &mut state.traction[k * ns..(k + 1) * ns];
             for (j, st) in strips.iter_mut().enumerate() {
                 let stored = &mut row[j];
-                let cell = [sense * stored[0] / a, stored[1] / a];
+                let old = from.map_or(*stored, |f| f[k * ns + j]);
+                let cell = [sense * old[0] / a, old[1] / a];
                 let (y, up, d_up) = (st.y, st.up, st.d_up);
                 let x = st.ay - (i as f64 + 0.5) * st.dx;
                 let (h, [w_keep, w_up, w_own, w]) = if i == 0 {
@@ -990,5 +1021,36 @@ mod tests {
             finite(&t, &st) && st.grid == (32, 128) && st.traction.len() == 32 * 128,
             "{t:?}"
         );
+    }
+    /// Stepping from a start into another state is stepping a copy of the start, to the bit,
+    /// and leaves the start as it was; from a start on another grid it starts afresh.
+    #[test]
+    fn stepping_from_a_start_is_stepping_a_copy() {
+        for (name, hc) in contacts() {
+            let patch = hc.patch(50.0);
+            let law = law_for(&patch);
+            let mut start = BrushState::default();
+            for _ in 0..100 {
+                law.step(&mut start, &kin(2e-4, 1e-4, 20.0, 0.1), &patch, 5e-4);
+            }
+            let before = start.clone();
+            let next = kin(3e-4, -1e-4, 30.0, 0.1);
+            let mut copy = start.clone();
+            let want = law.step(&mut copy, &next, &patch, 5e-4);
+            let mut out = BrushState::default();
+            let got = law.step_from(&start, &mut out, &next, &patch, 5e-4);
+            assert_eq!(got, want, "{name}");
+            assert!(out == copy && start == before, "{name}");
+            let mut coarse = law;
+            coarse.strips = 16;
+            let mut fresh = BrushState::default();
+            let afresh = coarse.step(&mut fresh, &next, &patch, 5e-4);
+            assert_eq!(
+                coarse.step_from(&start, &mut out, &next, &patch, 5e-4),
+                afresh,
+                "{name}"
+            );
+            assert!(out == fresh, "{name}");
+        }
     }
 }

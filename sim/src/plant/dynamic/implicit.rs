@@ -19,7 +19,7 @@
 //! 4. *Newton*: each contact's forces f = (N, F_roll, F_lat, M_spin) on the ball at the iterate —
 //!    N Hunt–Crossley at the step's end, δ′ = δ − dt w_n ([`nhsim_contact::HuntCrossley`]), the
 //!    traction [`nhsim_contact::TractionLaw::step`] (or the brush's,
-//!    [`nhsim_contact::brush::BrushLaw::step`], into a scratch copy) from the step's start
+//!    [`nhsim_contact::brush::BrushLaw::step_from`], into a scratch state) from the step's start
 //!    state — and their
 //!    stiffnesses: dN/dw_n = −(dt ∂N/∂δ + ∂N/∂δ̇) and the law's own
 //!    ([`nhsim_contact::Traction::secant`]: the stuck bristle's, or while sliding the secant on
@@ -714,9 +714,8 @@ impl ImplicitStepper {
                         b.clone_from(&lin.brush_trial);
                     } else {
                         // A restored evaluation: its step again, from the step's start.
-                        b.clone_from(&lin.brush_start);
                         let patch = model.contact.hertz.patch(lin.eval.f[0]);
-                        brush.step(b, &lin.eval.kin, &patch, dt);
+                        brush.step_from(&lin.brush_start, b, &lin.eval.kin, &patch, dt);
                     }
                 }
                 outs[g][w] = match lin.cp {
@@ -963,9 +962,8 @@ fn evaluate(
     lin.evaluations += 1;
     let tr = match &contact.brush {
         Some(brush) => {
-            lin.brush_trial.clone_from(&lin.brush_start);
             lin.brush_of = lin.evaluations;
-            brush.step(&mut lin.brush_trial, &kin, &patch, dt)
+            brush.step_from(&lin.brush_start, &mut lin.brush_trial, &kin, &patch, dt)
         }
         None => contact.law.step(&mut state, &kin, &patch, dt),
     };
