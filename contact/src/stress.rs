@@ -73,16 +73,23 @@ impl PatchQuadrature {
         a_y: f64,
         nt: usize,
         nphi: usize,
-        angles: impl Iterator<Item = (usize, f64)> + Clone,
+        angles: impl Iterator<Item = (usize, f64)>,
     ) -> Self {
-        let mut nodes = Vec::with_capacity(nt * nphi);
+        // (weight factor, cos φ, sin φ) of each angle, once for all radii.
+        let angles: Vec<(f64, f64, f64)> = angles
+            .map(|(j, factor)| {
+                let phi = 2.0 * PI * j as f64 / nphi as f64;
+                (factor, phi.cos(), phi.sin())
+            })
+            .collect();
+        let mut nodes = Vec::with_capacity(nt * angles.len());
         for (t, wt) in gauss_legendre(nt, 0.0, PI / 2.0) {
             // p/p₀ = cos t, dA = aₓ a_y ρ dρ dφ with ρ = sin t, dρ = cos t dt
             let radial = wt * t.cos() * t.sin() * t.cos() * a_x * a_y;
-            for (j, factor) in angles.clone() {
-                let phi = 2.0 * PI * j as f64 / nphi as f64;
+            let sin_t = t.sin();
+            for &(factor, cos_phi, sin_phi) in &angles {
                 let w = factor * radial * 2.0 * PI / nphi as f64;
-                nodes.push((a_x * t.sin() * phi.cos(), a_y * t.sin() * phi.sin(), w));
+                nodes.push((a_x * sin_t * cos_phi, a_y * sin_t * sin_phi, w));
             }
         }
         Self { nodes }
@@ -104,45 +111,66 @@ impl PatchQuadrature {
     /// Stress at (x, y, z) per unit p₀ under pressure p and traction μp in +x.
     pub fn stress(&self, x: f64, y: f64, z: f64, nu: f64, mu: f64) -> Stress {
         if mu != 0.0 {
-            self.sum::<true>([x, y, z], nu, mu)
+            node_sum::<true>(&self.nodes, [x, y, z], nu, mu)
         } else {
-            self.sum::<false>([x, y, z], nu, mu)
+            node_sum::<false>(&self.nodes, [x, y, z], nu, mu)
         }
     }
+}
 
-    /// The kernels summed over the nodes, in two sums (the even and the odd nodes) so that
-    /// consecutive nodes' kernels, branch-free and inlined, overlap or share vector lanes
-    /// instead of waiting on one accumulator; with the traction's kernel or without.
-    fn sum<const TRACTION: bool>(&self, p: [f64; 3], nu: f64, mu: f64) -> Stress {
-        #[inline(always)]
-        fn add<const TRACTION: bool>(
-            s: &mut Stress,
-            n: &(f64, f64, f64),
-            p: [f64; 3],
-            nu: f64,
-            mu: f64,
-        ) {
-            let (dx, dy) = (p[0] - n.0, p[1] - n.1);
-            s.add_scaled(&boussinesq(dx, dy, p[2], nu), n.2);
+/// Nodes whose kernels [`node_sum`] evaluates together.
+const BLOCK: usize = 4;
+
+/// The kernels at `p` summed over the quadrature's `nodes` (x, y, weight), with the traction's
+/// kernel (times μ) or without, in two sums, of the even and of the odd nodes, so that
+/// consecutive nodes do not wait on one accumulator.
+///
+/// The kernels of [`BLOCK`] nodes are evaluated first, side by side (they are independent and
+/// branch-free, so that they share vector lanes), then added to the sums in the nodes' order:
+/// the bits are those of node by node. Compiled twice, for x86-64's baseline (two lanes) and
+/// for AVX2 (four), and the CPU's best chosen at run time (`multiversion`): the lanes compute
+/// each node's kernel with the same operations in the same order, so either gives the same
+/// bits, at about two thirds of the baseline's time on AVX2.
+#[multiversion::multiversion(targets("x86_64+avx+avx2"))]
+fn node_sum<const TRACTION: bool>(
+    nodes: &[(f64, f64, f64)],
+    p: [f64; 3],
+    nu: f64,
+    mu: f64,
+) -> Stress {
+    let mut s = [Stress::default(); 2];
+    let blocks = nodes.chunks_exact(BLOCK);
+    let rest = blocks.remainder();
+    for block in blocks {
+        let mut kb = [Stress::default(); BLOCK];
+        let mut kc = [Stress::default(); BLOCK];
+        for l in 0..BLOCK {
+            let (dx, dy) = (p[0] - block[l].0, p[1] - block[l].1);
+            kb[l] = boussinesq(dx, dy, p[2], nu);
             if TRACTION {
-                s.add_scaled(&cerruti(dx, dy, p[2], nu), mu * n.2);
+                kc[l] = cerruti(dx, dy, p[2], nu);
             }
         }
-        let mut s = [Stress::default(); 2];
-        let pairs = self.nodes.chunks_exact(2);
-        let rest = pairs.remainder();
-        for pair in pairs {
-            let [s0, s1] = &mut s;
-            add::<TRACTION>(s0, &pair[0], p, nu, mu);
-            add::<TRACTION>(s1, &pair[1], p, nu, mu);
+        for l in 0..BLOCK {
+            let acc = &mut s[l % 2];
+            acc.add_scaled(&kb[l], block[l].2);
+            if TRACTION {
+                acc.add_scaled(&kc[l], mu * block[l].2);
+            }
         }
-        for node in rest {
-            add::<TRACTION>(&mut s[0], node, p, nu, mu);
-        }
-        let [mut a, b] = s;
-        a.add_scaled(&b, 1.0);
-        a
     }
+    // BLOCK is even: the rest starts on an even node.
+    for (i, n) in rest.iter().enumerate() {
+        let (dx, dy) = (p[0] - n.0, p[1] - n.1);
+        let acc = &mut s[i % 2];
+        acc.add_scaled(&boussinesq(dx, dy, p[2], nu), n.2);
+        if TRACTION {
+            acc.add_scaled(&cerruti(dx, dy, p[2], nu), mu * n.2);
+        }
+    }
+    let [mut a, b] = s;
+    a.add_scaled(&b, 1.0);
+    a
 }
 
 /// [`PatchQuadrature`] folded about y = 0, for field points on that plane (where the shear
@@ -556,6 +584,37 @@ impl MaxShear {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The blocked sum, on whichever version the CPU runs (AVX2 here), is the same bits as the
+    /// kernels added node by node in the two sums' order, with traction and without, on
+    /// quadratures whose node counts leave 0, 1, 2 and 3 nodes past the last block.
+    #[test]
+    fn the_blocked_sum_is_the_sum_node_by_node() {
+        fn by_node(q: &PatchQuadrature, p: [f64; 3], nu: f64, mu: f64) -> Stress {
+            let mut s = [Stress::default(); 2];
+            for (i, n) in q.nodes.iter().enumerate() {
+                let (dx, dy) = (p[0] - n.0, p[1] - n.1);
+                s[i % 2].add_scaled(&boussinesq(dx, dy, p[2], nu), n.2);
+                if mu != 0.0 {
+                    s[i % 2].add_scaled(&cerruti(dx, dy, p[2], nu), mu * n.2);
+                }
+            }
+            let [mut a, b] = s;
+            a.add_scaled(&b, 1.0);
+            a
+        }
+        for (nt, nphi) in [(12, 8), (7, 7), (5, 6), (3, 5), (48, 96)] {
+            let q = PatchQuadrature::new(1.0, 0.7, nt, nphi);
+            assert_eq!(q.nodes.len(), nt * nphi);
+            for p in [[0.3, -0.2, 0.5], [-1.1, 0.4, 0.05], [0.0, 0.0, 0.48]] {
+                for mu in [0.0, 0.3] {
+                    let (a, b) = (q.stress(p[0], p[1], p[2], 0.3, mu), by_node(&q, p, 0.3, mu));
+                    let bits = |s: &Stress| [s.xx, s.yy, s.zz, s.xy, s.xz, s.yz].map(f64::to_bits);
+                    assert_eq!(bits(&a), bits(&b), "{nt}×{nphi} at {p:?}, μ = {mu}");
+                }
+            }
+        }
+    }
 
     /// Slender patches, as small crown radii or flat rims on small wheels give them, at
     /// a_y/aₓ = 1/2, 1/3, 1/5, 1/10 and their inverses: the maximum stays below the surface at
