@@ -108,6 +108,12 @@ impl TraceWriter {
 
     /// [`Self::create`] with the writer on a thread of its own or on the run's.
     fn create_on(path: &Path, interval_s: f64, threaded: bool) -> Result<Self> {
+        // An earlier run's trace is unlinked rather than truncated: ext4 (the default
+        // filesystem here) writes back a file truncated and then written as soon as it is
+        // closed, on the closing thread; a new file's pages go back in the background.
+        if std::fs::symlink_metadata(path).is_ok_and(|m| m.is_file()) {
+            std::fs::remove_file(path).ok();
+        }
         let f = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
         let mut csv = CsvRows {
             // 1 MB a write call: a 20 s rig's 5.9 MB trace in six calls instead of ninety.
@@ -321,7 +327,12 @@ pub fn write_number(w: &mut impl Write, buf: &mut zmij::Buffer, x: f64) -> std::
 }
 
 /// Writes `contents` to `path` atomically: a temporary file in the same directory, then rename,
-/// so a reader never sees a half-written file.
+/// so a reader never sees a half-written file, nor one that an interrupted process left.
+///
+/// Not synced to the disk: the trace beside it is not either, and an fsync waited 1.5–4 ms a
+/// run on this kind of machine. A power loss may take the last files written, as it may any
+/// file the kernel has not yet written back; a sweep's `--resume` runs a case again whose
+/// record did not survive (it reads each record before it counts it).
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let tmp = dir.join(format!(
@@ -333,7 +344,6 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
         let mut f =
             File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
         f.write_all(contents)?;
-        f.sync_all()?;
     }
     std::fs::rename(&tmp, path).map_err(|e| {
         std::fs::remove_file(&tmp).ok();

@@ -626,6 +626,29 @@ fn an_interrupted_study_resumes_where_it_stopped() {
     );
 }
 
+/// A record that did not survive whole (empty, or cut short: what a power loss can leave of a
+/// file not yet written back) is not counted: `--resume` runs that case again, and the table
+/// is the fresh study's.
+#[test]
+fn a_record_cut_short_is_run_again() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |n: &str| -> PathBuf { dir.path().join(n) };
+    study(&d("a"), &["--jobs", "2"]);
+    let table = read(&d("a").join("sweep.csv"));
+    std::fs::write(d("a").join("cases/0001/case.json"), "").unwrap();
+    let whole = read(&d("a").join("cases/0002/case.json"));
+    std::fs::write(
+        d("a").join("cases/0002/case.json"),
+        &whole[..whole.len() / 2],
+    )
+    .unwrap();
+    let a = study(&d("a"), &["--resume"]);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("2 already done"), "{err}");
+    assert_eq!(read(&d("a").join("sweep.csv")), table);
+    assert_eq!(read(&d("a").join("cases/0002/case.json")), whole);
+}
+
 /// Case records are reused only under their study's manifest: with `sweep.json` gone,
 /// `--resume` runs every case (the records may be another scene's), and `sweep-merge` does
 /// not merge into a directory that holds another study or into one of its inputs.
