@@ -34,6 +34,54 @@ pub struct TraceWriter {
     extra: Vec<TraceColumn>,
     interval_s: f64,
     next_t: f64,
+    /// An earlier run's trace at this path, being removed.
+    _earlier: Discard,
+}
+
+/// An earlier run's file at a path about to be written, set aside and removed on a thread of
+/// its own, so that the run does not wait for it.
+///
+/// A trace is written as a new file, not over the old one truncated: ext4 (this kind of
+/// machine's filesystem) writes a file truncated and then written back as soon as it is closed,
+/// on the closing thread, and a new file's pages go back in the background. Removing the old
+/// file frees its blocks, which waits on the disk: 2–7 ms for the rig's 5.9 MB trace on this
+/// machine, 0.5 ms of it CPU, and up to 2 ms for a 5 kB summary. The removal is waited for when
+/// the `Discard` is dropped.
+#[derive(Default)]
+pub struct Discard(Option<JoinHandle<()>>);
+
+impl Discard {
+    /// Sets `path` aside if it is a regular file (anything else is left as it is) and removes
+    /// it in the background, or at once where it cannot be set aside; the error is that
+    /// removal's.
+    pub fn earlier(path: &Path) -> std::io::Result<Self> {
+        if !std::fs::symlink_metadata(path).is_ok_and(|m| m.is_file()) {
+            return Ok(Self(None));
+        }
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
+        let aside = path.with_file_name(format!(".{name}.old{}", std::process::id()));
+        if std::fs::rename(path, &aside).is_err() {
+            return std::fs::remove_file(path).map(|()| Self(None));
+        }
+        let remove = aside.clone();
+        let removal = std::thread::Builder::new()
+            .name("earlier output".into())
+            .spawn(move || {
+                std::fs::remove_file(remove).ok();
+            });
+        match removal {
+            Ok(h) => Ok(Self(Some(h))),
+            Err(_) => std::fs::remove_file(aside).map(|()| Self(None)),
+        }
+    }
+}
+
+impl Drop for Discard {
+    fn drop(&mut self) {
+        if let Some(h) = self.0.take() {
+            let _ = h.join();
+        }
+    }
 }
 
 /// Where the chunks go.
@@ -108,12 +156,8 @@ impl TraceWriter {
 
     /// [`Self::create`] with the writer on a thread of its own or on the run's.
     fn create_on(path: &Path, interval_s: f64, threaded: bool) -> Result<Self> {
-        // An earlier run's trace is unlinked rather than truncated: ext4 (the default
-        // filesystem here) writes back a file truncated and then written as soon as it is
-        // closed, on the closing thread; a new file's pages go back in the background.
-        if std::fs::symlink_metadata(path).is_ok_and(|m| m.is_file()) {
-            std::fs::remove_file(path).ok();
-        }
+        // A symlinked trace is written through, as before.
+        let earlier = Discard::earlier(path).unwrap_or_default();
         let f = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
         let mut csv = CsvRows {
             // 1 MB a write call: a 20 s rig's 5.9 MB trace in six calls instead of ninety.
@@ -156,6 +200,7 @@ impl TraceWriter {
             extra: Vec::new(),
             interval_s,
             next_t: f64::NEG_INFINITY,
+            _earlier: earlier,
         })
     }
 
@@ -531,6 +576,40 @@ mod tests {
     /// A disk that takes nothing (/dev/full) fails the run with the file's name and the
     /// system's reason, on either writer: in the run, and then at the end again, or at the end
     /// only. A trace with no row is removed, on either writer.
+    /// A trace written over an earlier run's replaces it whole (a shorter one leaves nothing
+    /// of the longer behind), and the earlier file, set aside, is gone once the trace is
+    /// finished; a symlinked trace is written through to its target.
+    #[test]
+    fn a_trace_replaces_an_earlier_one() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("trace.csv");
+        let write = |path: &Path, rows: usize| {
+            let mut trace = TraceWriter::create(path, 0.0).unwrap();
+            feed(&mut trace, rows).unwrap();
+            trace.finish().unwrap();
+            std::fs::read_to_string(path).unwrap()
+        };
+        let long = write(&path, 3000);
+        let short = write(&path, 20);
+        assert_eq!(short.lines().count(), 21);
+        assert!(long.starts_with(&short[..short.len() - 40]));
+        let names: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        assert_eq!(names, ["trace.csv"]);
+        let target = dir.path().join("target.csv");
+        std::fs::write(&target, &long).unwrap();
+        let link = dir.path().join("link.csv");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        assert_eq!(write(&link, 20), short);
+        assert!(std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), short);
+    }
+
     #[test]
     fn a_write_error_reaches_the_run() {
         if !Path::new("/dev/full").exists() {

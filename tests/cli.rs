@@ -503,6 +503,13 @@ fn a_failed_run_leaves_no_earlier_summary_behind() {
     let src = SIM1.replacen("phi_rad = 20.0", "phi_rad = 0.5", 1);
     run_scene(dir.path(), &src).code(3);
     assert!(!dir.path().join("out/summary.json").exists());
+    // Nor the earlier summary or trace, set aside as the run started (and this run's trace,
+    // which holds no row, is removed).
+    let names: Vec<_> = std::fs::read_dir(dir.path().join("out"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert!(names.is_empty(), "{names:?}");
 }
 
 /// The path of the `nhsim` binary, for a child whose standard streams the test wires itself.

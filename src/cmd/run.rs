@@ -3,7 +3,7 @@
 use super::{load_scene, make_exact, simulate_prepared};
 use crate::cli::{PlantArg, RunArgs};
 use crate::output::Interrupt;
-use crate::output::{write_atomic, RunProgress, TraceWriter};
+use crate::output::{write_atomic, Discard, RunProgress, TraceWriter};
 use crate::plot::PlotRecorder;
 use crate::Failure;
 use anyhow::{anyhow, Context};
@@ -78,18 +78,25 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
     // A summary from an earlier run in the same directory would stand beside this run's trace
     // if this one fails: it goes now, and this run's is written only when it succeeds.
     let summary_path = out.join("summary.json");
-    match std::fs::symlink_metadata(&summary_path) {
+    let replace = |e: std::io::Error| {
+        io(anyhow::Error::new(e).context(format!("cannot replace {}", summary_path.display())))
+    };
+    // A regular file is removed in the background (it may wait on the disk); the run waits
+    // for that only as it returns.
+    let _earlier_summary = match std::fs::symlink_metadata(&summary_path) {
         Ok(m) if m.is_dir() => {
             return Err(Failure::Input(anyhow!(
                 "{} is a directory: the run's summary cannot be written there",
                 summary_path.display()
             )))
         }
-        Ok(_) => std::fs::remove_file(&summary_path)
-            .with_context(|| format!("cannot replace {}", summary_path.display()))
-            .map_err(io)?,
-        Err(_) => {}
-    }
+        Ok(m) if m.is_file() => Discard::earlier(&summary_path).map_err(replace)?,
+        Ok(_) => {
+            std::fs::remove_file(&summary_path).map_err(replace)?;
+            Discard::default()
+        }
+        Err(_) => Discard::default(),
+    };
     // Built and, if its law has the horizon, planned: the length for the output check, and the
     // run that is then simulated (one planning).
     let prepared = scene.prepare(plant).map_err(crate::cmd::failure)?;
