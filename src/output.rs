@@ -592,7 +592,7 @@ mod tests {
         let long = write(&path, 3000);
         let short = write(&path, 20);
         assert_eq!(short.lines().count(), 21);
-        assert!(long.starts_with(&short[..short.len() - 40]));
+        assert!(long.len() > short.len() && long.starts_with(&short));
         let names: Vec<_> = std::fs::read_dir(dir.path())
             .unwrap()
             .map(|e| e.unwrap().file_name().into_string().unwrap())
