@@ -141,8 +141,8 @@ impl CsvRows {
 }
 
 impl TraceWriter {
-    /// Creates (truncates) `path`, and starts its writer thread where more than one core is
-    /// available.
+    /// Creates `path` anew (an earlier file there set aside: [`Discard`]), and starts its writer
+    /// thread where more than one core is available.
     pub fn create(path: &Path, interval_s: f64) -> Result<Self> {
         Self::create_with(path, interval_s, 1)
     }
@@ -374,11 +374,22 @@ pub fn write_number(w: &mut impl Write, buf: &mut zmij::Buffer, x: f64) -> std::
 /// Writes `contents` to `path` atomically: a temporary file in the same directory, then rename,
 /// so a reader never sees a half-written file, nor one that an interrupted process left.
 ///
-/// Not synced to the disk: the trace beside it is not either, and an fsync waited 1.5–4 ms a
-/// run on this kind of machine. A power loss may take the last files written, as it may any
-/// file the kernel has not yet written back; a sweep's `--resume` runs a case again whose
-/// record did not survive (it reads each record before it counts it).
+/// Not synced to the disk: a run's summary, like the trace beside it, which never was (an
+/// fsync waited 1.5–4 ms a run on this kind of machine). After a power loss either may be
+/// empty or missing, as may any file the kernel had not yet written back.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
+    write_replacing(path, contents, false)
+}
+
+/// [`write_atomic`], synced to the disk before the rename: for what other files' presence
+/// vouches for (a sweep's case summary, which its `case.json`, written after it, declares
+/// finished; its manifest, which `--resume` must read), so that the order on the disk is the
+/// order written, whatever a power loss leaves.
+pub fn write_durable(path: &Path, contents: &[u8]) -> Result<()> {
+    write_replacing(path, contents, true)
+}
+
+fn write_replacing(path: &Path, contents: &[u8], sync: bool) -> Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let tmp = dir.join(format!(
         ".{}.tmp{}",
@@ -389,6 +400,9 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
         let mut f =
             File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
         f.write_all(contents)?;
+        if sync {
+            f.sync_all()?;
+        }
     }
     std::fs::rename(&tmp, path).map_err(|e| {
         std::fs::remove_file(&tmp).ok();
@@ -573,12 +587,10 @@ mod tests {
         }
     }
 
-    /// A disk that takes nothing (/dev/full) fails the run with the file's name and the
-    /// system's reason, on either writer: in the run, and then at the end again, or at the end
-    /// only. A trace with no row is removed, on either writer.
     /// A trace written over an earlier run's replaces it whole (a shorter one leaves nothing
-    /// of the longer behind), and the earlier file, set aside, is gone once the trace is
-    /// finished; a symlinked trace is written through to its target.
+    /// of the longer behind); the earlier file is set aside, not truncated (a hard link to it
+    /// still reads the earlier text), and its name is gone once the trace is finished (the
+    /// link is the file's only one); a symlinked trace is written through to its target.
     #[test]
     fn a_trace_replaces_an_earlier_one() {
         let dir = tempfile::tempdir().unwrap();
@@ -590,26 +602,41 @@ mod tests {
             std::fs::read_to_string(path).unwrap()
         };
         let long = write(&path, 3000);
+        let keep = dir.path().join("keep");
+        std::fs::hard_link(&path, &keep).unwrap();
         let short = write(&path, 20);
         assert_eq!(short.lines().count(), 21);
         assert!(long.len() > short.len() && long.starts_with(&short));
+        assert_eq!(std::fs::read_to_string(&keep).unwrap(), long);
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::MetadataExt;
+            assert_eq!(std::fs::metadata(&keep).unwrap().nlink(), 1);
+        }
+        std::fs::remove_file(&keep).unwrap();
         let names: Vec<_> = std::fs::read_dir(dir.path())
             .unwrap()
             .map(|e| e.unwrap().file_name().into_string().unwrap())
             .collect();
         assert_eq!(names, ["trace.csv"]);
-        let target = dir.path().join("target.csv");
-        std::fs::write(&target, &long).unwrap();
-        let link = dir.path().join("link.csv");
-        std::os::unix::fs::symlink(&target, &link).unwrap();
-        assert_eq!(write(&link, 20), short);
-        assert!(std::fs::symlink_metadata(&link)
-            .unwrap()
-            .file_type()
-            .is_symlink());
-        assert_eq!(std::fs::read_to_string(&target).unwrap(), short);
+        #[cfg(unix)]
+        {
+            let target = dir.path().join("target.csv");
+            std::fs::write(&target, &long).unwrap();
+            let link = dir.path().join("link.csv");
+            std::os::unix::fs::symlink(&target, &link).unwrap();
+            assert_eq!(write(&link, 20), short);
+            assert!(std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink());
+            assert_eq!(std::fs::read_to_string(&target).unwrap(), short);
+        }
     }
 
+    /// A disk that takes nothing (/dev/full) fails the run with the file's name and the
+    /// system's reason, on either writer: in the run, and then at the end again, or at the end
+    /// only. A trace with no row is removed, on either writer.
     #[test]
     fn a_write_error_reaches_the_run() {
         if !Path::new("/dev/full").exists() {

@@ -130,7 +130,8 @@ const BLOCK: usize = 4;
 /// the bits are those of node by node. Compiled twice, for x86-64's baseline (two lanes) and
 /// for AVX2 (four), and the CPU's best chosen at run time (`multiversion`): the lanes compute
 /// each node's kernel with the same operations in the same order, so either gives the same
-/// bits, at about two thirds of the baseline's time on AVX2.
+/// bits. On AVX2 the sum takes about two thirds of the baseline version's time; the circle's
+/// search as a whole half of what it took node by node (4.0 → 2.0 ms).
 #[multiversion::multiversion(targets("x86_64+avx+avx2"))]
 fn node_sum<const TRACTION: bool>(
     nodes: &[(f64, f64, f64)],
@@ -585,9 +586,9 @@ impl MaxShear {
 mod tests {
     use super::*;
 
-    /// The blocked sum, on whichever version the CPU runs (AVX2 here), is the same bits as the
-    /// kernels added node by node in the two sums' order, with traction and without, on
-    /// quadratures whose node counts leave 0, 1, 2 and 3 nodes past the last block.
+    /// The blocked sum, on whichever version the CPU runs (AVX2 on this kind of machine), is the
+    /// same bits as the kernels added node by node in the two sums' order, with traction and
+    /// without, on quadratures whose node counts leave 0, 1, 2 and 3 nodes past the last block.
     #[test]
     fn the_blocked_sum_is_the_sum_node_by_node() {
         fn by_node(q: &PatchQuadrature, p: [f64; 3], nu: f64, mu: f64) -> Stress {
@@ -602,6 +603,10 @@ mod tests {
             let [mut a, b] = s;
             a.add_scaled(&b, 1.0);
             a
+        }
+        #[cfg(target_arch = "x86_64")]
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 here: the baseline version is the one checked");
         }
         for (nt, nphi) in [(12, 8), (7, 7), (5, 6), (3, 5), (48, 96)] {
             let q = PatchQuadrature::new(1.0, 0.7, nt, nphi);

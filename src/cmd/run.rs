@@ -83,7 +83,7 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
     };
     // A regular file is removed in the background (it may wait on the disk); the run waits
     // for that only as it returns.
-    let _earlier_summary = match std::fs::symlink_metadata(&summary_path) {
+    let earlier_summary = match std::fs::symlink_metadata(&summary_path) {
         Ok(m) if m.is_dir() => {
             return Err(Failure::Input(anyhow!(
                 "{} is a directory: the run's summary cannot be written there",
@@ -169,6 +169,8 @@ pub fn main(a: RunArgs) -> Result<(), Failure> {
                 "interrupted, and the trace could not be written in full ({e:#}); any recording holds everything simulated so far; no summary was written"
             ),
         }
+        // `exit` runs no destructor: the earlier summary's removal is waited for here.
+        drop(earlier_summary);
         std::process::exit(130);
     }
     let summary = result?;

@@ -17,7 +17,7 @@ mod results;
 pub use merge::merge;
 
 use crate::cli::{PlantArg, SweepArgs};
-use crate::output::{write_atomic, Interrupt};
+use crate::output::{write_durable, Interrupt};
 use crate::Failure;
 use anyhow::{anyhow, Context};
 use case::{case_scene, run_case};
@@ -43,7 +43,7 @@ pub(super) fn read_json<T: serde::de::DeserializeOwned>(p: &Path) -> anyhow::Res
 
 pub(super) fn write_json<T: serde::Serialize>(p: &Path, v: &T) -> anyhow::Result<()> {
     let s = serde_json::to_string_pretty(v).expect("records serialise");
-    write_atomic(p, s.as_bytes())
+    write_durable(p, s.as_bytes())
 }
 
 /// Refuses `dir` when its `sweep.json` describes another study than `m` (scene, axes or

@@ -2,7 +2,7 @@
 //! disk, and what is printed of them.
 
 use super::write_json;
-use crate::output::write_atomic;
+use crate::output::write_durable;
 use crate::Failure;
 use anyhow::anyhow;
 use nhsim_scenes::sweep::{
@@ -22,7 +22,7 @@ pub(super) fn write_results(
     shard: Shard,
 ) -> Result<(), Failure> {
     let csv = table_csv(plan, records);
-    write_atomic(&out.join("sweep.csv"), csv.as_bytes()).map_err(Failure::Sim)?;
+    write_durable(&out.join("sweep.csv"), csv.as_bytes()).map_err(Failure::Sim)?;
     if shard != Shard::ALL {
         print_counts(records);
         say!(
